@@ -1,0 +1,30 @@
+# One-command set-up: every target below creates .venv and installs reliefsim first.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: setup run test bench bench-sweep clean
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/reliefsim run scenarios/thesis-run1.toml -o out/thesis-run1
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q src/reliefsim tests
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_core.py
+
+bench-sweep: $(STAMP)
+	$(BIN)/python benchmarks/bench_sweep.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

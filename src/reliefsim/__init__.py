@@ -1,0 +1,32 @@
+"""reliefsim: dynamics of hydraulic relief valves.
+
+>>> import reliefsim
+>>> sc = reliefsim.load_scenario("scenarios/thesis-run1.toml")   # doctest: +SKIP
+>>> res = reliefsim.simulate(sc, valve__damping="0.5 lbf*s/in")   # doctest: +SKIP
+>>> res.to_dataframe(units="us")                                  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+__all__ = ["load_scenario", "simulate", "Result", "Scenario", "InputError", "SolverFailure"]
+
+
+def __getattr__(name):  # lazy: keep `import reliefsim` and the CLI fast
+    if name in ("load_scenario", "Scenario"):
+        from .scenario import loader
+
+        return getattr(loader, name)
+    if name == "simulate":
+        from .simulation import simulate
+
+        return simulate
+    if name == "Result":
+        from .result import Result
+
+        return Result
+    if name in ("InputError", "SolverFailure"):
+        from . import errors
+
+        return getattr(errors, name)
+    raise AttributeError(name)

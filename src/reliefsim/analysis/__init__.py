@@ -1,0 +1,1 @@
+"""Analyses on models and results: metrics, regimes, static characteristic, stability."""

@@ -1,0 +1,52 @@
+"""Summary metrics of a transient (summary.json)."""
+
+from __future__ import annotations
+
+import math
+
+from .regimes import classify
+
+
+def summarize(sc, model, raw, result) -> dict:
+    s = result.series
+    main = model.bodies[0]
+    ev_main = [e for e in raw.events if e.body == main.name]
+    impacts = sum(1 for e in raw.events if e.kind in ("seat impact", "stop impact"))
+    y1 = raw.y_final
+    tank = sc.circuit.tank_pressure
+    out = {
+        "scenario": sc.name,
+        "valve_type": sc.valve.type,
+        "complete": bool(raw.complete),
+        "message": raw.message,
+        "duration_s": float(s["time"][-1]) if len(s["time"]) else 0.0,
+        "cracking_pressure_pa": float(sc.valve.cracking_pressure(tank)),
+        "peak_pressure_pa": float(raw.peak_pressure),
+        "peak_time_s": float(raw.peak_time),
+        "final_pressure_pa": float(y1[model.pressure_index]),
+        "final_lift_m": float(y1[main.x_index]),
+        "final_velocity_m_s": float(y1[main.v_index]),
+        "final_valve_flow_m3_s": float(s["valve_flow"][-1]) if len(s["time"]) else 0.0,
+        "impacts": int(impacts),
+        "seat_impacts": sum(1 for e in raw.events if e.kind == "seat impact"),
+        "stop_impacts": sum(1 for e in raw.events if e.kind == "stop impact"),
+        "lift_off_time_s": next((e.time for e in ev_main if e.kind == "lift-off"), None),
+        "first_impact_time_s": next((e.time for e in ev_main if e.kind.endswith("impact")), None),
+        "mass_balance_error": float(model.mass_balance_error(raw.y_initial, y1)),
+        "steps": int(raw.n_steps),
+        "rhs_evaluations": int(raw.n_rhs),
+        "wall_time_s": float(raw.wall_time),
+    }
+    if len(s["time"]) >= 2:
+        reg = classify(s["time"], s["lift"], s["pressure"], s["mode"], [e.time for e in ev_main],
+                       [e.kind for e in ev_main], main.max_lift)
+        out.update(reg)
+    else:
+        out["regime"] = "closed"
+    # a regime is only meaningful for a complete run
+    if not raw.complete:
+        out["regime"] = out.get("regime", "closed")
+    for k, v in list(out.items()):
+        if isinstance(v, float) and not math.isfinite(v):
+            out[k] = None
+    return out

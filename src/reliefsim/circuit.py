@@ -1,0 +1,109 @@
+"""Hydraulic circuit: pump flow profiles, the line volume, the load orifice.
+
+The line volume obeys the pressure-build-up equation (thesis eqs. 26–29)::
+
+    (V/β) dp/dt = Q_pump(t) − Q_valve − Q_load [− A_p·dx/dt]
+
+Forcing profiles (thesis figs. 19–21) are plain, callable dataclasses. Every
+profile reports its *breakpoints*, the instants where it is not smooth; the
+solvers stop and restart exactly there instead of stepping across a kink.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+PROFILE_KINDS = ("constant", "step", "ramp", "exponential")
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A scalar function of time (pump flow [m³/s] or orifice area [m²]).
+
+    ``initial`` holds before ``start_time``; from then on:
+
+    * ``constant``    -- ``value`` at all times (``initial`` is ignored);
+    * ``step``        -- ``value``;
+    * ``ramp``        -- linear from ``initial`` to ``value`` over ``duration``;
+    * ``exponential`` -- ``value + (peak − value)·exp(−(t − start_time)/time_constant)``.
+      With ``peak = initial`` this is a smooth exponential approach (a needle
+      valve closing); with a larger ``peak`` it is the thesis's *step and
+      exponential decay* (fig. 21).
+    """
+
+    kind: str = "constant"
+    value: float = 0.0
+    initial: float = 0.0
+    start_time: float = 0.0
+    duration: float = 0.0
+    time_constant: float = 0.0
+    peak: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        kind = self.kind
+        if kind == "constant":
+            return self.value
+        if t < self.start_time:
+            return self.initial
+        if kind == "step":
+            return self.value
+        if kind == "ramp":
+            if self.duration <= 0.0:
+                return self.value
+            s = (t - self.start_time) / self.duration
+            return self.value if s >= 1.0 else self.initial + (self.value - self.initial) * s
+        # exponential
+        return self.value + (self.peak - self.value) * math.exp(-(t - self.start_time) / self.time_constant)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        if self.kind == "constant":
+            return ()
+        if self.kind == "ramp":
+            return (self.start_time, self.start_time + self.duration)
+        return (self.start_time,)
+
+    @property
+    def code(self) -> int:
+        """Integer code of ``kind`` for compiled kernels."""
+        return PROFILE_KINDS.index(self.kind)
+
+
+@dataclass(frozen=True)
+class LoadOrifice:
+    """Orifice in parallel with the relief valve (the test circuit's throttle,
+    needle or diversion valve, thesis fig. 29), draining to tank:
+    ``Q_load = Cd·A(t)·sqrt(2(p − p_tank)/ρ)``."""
+
+    discharge_coefficient: float
+    area: Profile
+
+
+@dataclass(frozen=True)
+class Circuit:
+    """Pump, line volume and optional load orifice.
+
+    Attributes
+    ----------
+    volume : float
+        Line volume V under system pressure [m³].
+    tank_pressure : float
+        Pressure downstream of the valve and load orifice [Pa].
+    initial_pressure : float
+        Line pressure at t = 0 [Pa].
+    pump : Profile
+        Pump flow Q_pump(t) [m³/s].
+    load : LoadOrifice or None
+    """
+
+    volume: float
+    tank_pressure: float
+    initial_pressure: float
+    pump: Profile
+    load: LoadOrifice | None = None
+
+    def breakpoints(self) -> tuple[float, ...]:
+        pts = list(self.pump.breakpoints())
+        if self.load is not None:
+            pts += list(self.load.area.breakpoints())
+        return tuple(sorted(set(pts)))

@@ -1,0 +1,48 @@
+"""Command-line interface: ``reliefsim COMMAND ...``.
+
+Each command lives in its own module of this package, which defines
+``register(app)``; the modules are listed in :data:`COMMAND_MODULES`.
+Heavy libraries are imported inside the commands, so ``reliefsim --help``
+starts fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+COMMAND_MODULES = ("run", "check", "legacy", "reproduce", "validate", "static", "stability", "report",
+                   "sweep", "map")
+
+
+def build_app():
+    import typer
+
+    app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                      help="Simulate hydraulic relief valves: transients, static characteristics, "
+                           "stability, the thesis reproduction and design sweeps.")
+    for name in COMMAND_MODULES:
+        try:
+            mod = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__name__}.{name}":
+                continue
+            raise
+        mod.register(app)
+    return app
+
+
+def main(argv=None) -> int:
+    app = build_app()
+    try:
+        app(args=argv, prog_name="reliefsim", standalone_mode=True)
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        if argv is not None:
+            return code
+        raise
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

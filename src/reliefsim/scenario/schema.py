@@ -1,0 +1,174 @@
+"""Every scenario key: its unit, default, allowed range, meaning and source.
+
+This table is the single place where a parameter is declared. The loader
+validates against it, ``reliefsim check`` prints it, and ``docs/scenarios.md``
+is written from it (``python -m reliefsim.scenario.schema``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class Param:
+    """One scenario key.
+
+    ``dim`` is a dimension of :data:`reliefsim.units.DIMENSIONS` for
+    quantities, or one of ``bool``, ``int``, ``choice``, ``text``, ``list``
+    (a list of quantities of ``item_dim``) or ``quantity_or_choice``.
+    ``check`` is one of ``""``, ``">0"``, ``">=0"``, ``"(0,1]"``, ``"[0,1]"``.
+    """
+
+    key: str
+    dim: str
+    default: Any = REQUIRED
+    meaning: str = ""
+    source: str = ""
+    check: str = ""
+    choices: tuple = ()
+    item_dim: str = ""
+
+    @property
+    def section(self) -> str:
+        return self.key.rpartition(".")[0]
+
+    @property
+    def name(self) -> str:
+        return self.key.rpartition(".")[2]
+
+
+T = "thesis"
+PARAMS: tuple[Param, ...] = (
+    # ---------------------------------------------------------------- top level
+    Param("name", "text", "", "Short name of the scenario"),
+    Param("description", "text", "", "What the scenario represents"),
+    # ---------------------------------------------------------------- fluid
+    Param("fluid.density", "density", REQUIRED, "Mass density ρ, or a weight density γ (lbf/in³), divided by g0",
+          f"{T} ch. VI: Ambrex 97K, 0.031 lb/in³", ">0"),
+    Param("fluid.bulk_modulus", "pressure", REQUIRED, "Effective bulk modulus β of fluid and lines",
+          f"{T} ch. V item 7: 225,000 psi (Baumeister)", ">0"),
+    # ---------------------------------------------------------------- valve
+    Param("valve.type", "choice", "direct", "Valve type", f"{T} ch. III", choices=("direct", "differential", "pilot")),
+    Param("valve.mass", "mass", REQUIRED, "Moving mass of poppet and spring",
+          f"{T} ch. V: 0.0006 lbf·s²/in (3.7 oz)", ">0"),
+    Param("valve.spring", "text", "", "Spring from the catalog (e.g. 'thesis spring 2'); sets spring_rate",
+          f"{T} Tables 1–2"),
+    Param("valve.spring_position", "text", "", "Named position in the catalog spring's table; sets spring_deflection",
+          f"{T} Tables 1–2"),
+    Param("valve.spring_rate", "stiffness", None, "Spring rate k", f"{T} Table 2: 1030 lbf/in", ">0"),
+    Param("valve.preload", "force", None, "Spring force at the seated position F_MTG (give one of preload, "
+          "spring_deflection, cracking_pressure)", f"{T} ch. V item 4: 135 lbf", ">=0"),
+    Param("valve.spring_deflection", "length", None, "Spring deflection at the seated position x_MTG, F_MTG = k·x_MTG",
+          f"{T} eqs. 20–21: 0.131 in", ">=0"),
+    Param("valve.cracking_pressure", "pressure", None, "Cracking pressure p_c, F_MTG = (p_c − p_tank)·A_p", "", ">=0"),
+    Param("valve.pressure_area", "area", None, "Effective pressure area A_p (or give seat_diameter)",
+          f"{T} eq. 6: 0.222 in²", ">0"),
+    Param("valve.seat_diameter", "length", None, "Sealing-ring diameter d, A_p = πd²/4", f"{T} eq. 6: 0.531 in", ">0"),
+    Param("valve.discharge_coefficient", "dimensionless", 0.6, "Discharge coefficient C_d of the metering edge",
+          f"{T} ch. IV: 0.6 (Baumeister)", "(0,1]"),
+    Param("valve.max_lift", "length", REQUIRED, "Lift at the mechanical stop x_max", f"{T} ch. V: XMAX 0.239 in", ">0"),
+    Param("valve.stop_restitution", "dimensionless", 0.7, "Coefficient of restitution at the stop",
+          f"{T} ch. V, Run 2: VEL = −.7·VEL", "[0,1]"),
+    Param("valve.seat_restitution", "dimensionless", 0.7, "Coefficient of restitution at the seat",
+          "assumed equal to the stop's", "[0,1]"),
+    Param("valve.damping", "damping", "0 N*s/m", "Viscous damping coefficient c", f"{T} eq. 16; neglected in ch. V",
+          ">=0"),
+    Param("valve.stick_velocity", "velocity", "1 mm/s", "A rebound slower than this ends in sticking to the contact",
+          "reliefsim convention", ">0"),
+    Param("valve.laminar_pressure", "pressure", "0 Pa", "Pressure drop below which orifice flows blend to laminar "
+          "(0: eq. 34 exactly)", "reliefsim option", ">=0"),
+    Param("valve.displacement_flow", "bool", False, "Include the poppet's displacement flow A_p·ẋ in the line "
+          "volume's balance", f"neglected in the {T}"),
+    # ---------------------------------------------------------------- flow area
+    Param("valve.flow_area.model", "choice", "polynomial", "Flow-area model A_F(x)", f"{T} eqs. 7–13",
+          choices=("polynomial", "conical", "linear", "table")),
+    Param("valve.flow_area.c2", "dimensionless", None, "polynomial: coefficient of x² (area per length²)",
+          f"{T} eq. 13: 0.68"),
+    Param("valve.flow_area.c1", "length", None, "polynomial: coefficient of x (a length)", f"{T} eq. 13: 0.834 in"),
+    Param("valve.flow_area.seat_diameter", "length", None, "conical: contact diameter d (default valve.seat_diameter)",
+          f"{T} eq. 7: 0.531 in", ">0"),
+    Param("valve.flow_area.cone_angle", "angle", None, "conical: cone half angle θ", f"{T} figs. 15–16: 30°", ">0"),
+    Param("valve.flow_area.width", "length", None, "linear: area gradient w, A_F = w·x", "", ">0"),
+    Param("valve.flow_area.lift", "list", None, "table: lifts, increasing from 0", "", item_dim="length"),
+    Param("valve.flow_area.area", "list", None, "table: flow areas at those lifts", "", item_dim="area"),
+    # ---------------------------------------------------------------- flow force
+    Param("valve.flow_force.enabled", "bool", False, "Include the steady flow (jet) force", f"neglected in the {T}"),
+    Param("valve.flow_force.jet_angle", "angle", "69 deg", "Jet angle θ to the axis", "Merritt (1967) §5.3", ">=0"),
+    Param("valve.flow_force.velocity_coefficient", "dimensionless", 0.98, "Velocity coefficient C_v",
+          "Merritt (1967)", "(0,1]"),
+    # ---------------------------------------------------------------- circuit
+    Param("circuit.volume", "volume", REQUIRED, "Line volume under system pressure V",
+          f"{T} ch. V item 7: 462 in³ (2 gal)", ">0"),
+    Param("circuit.tank_pressure", "pressure", "0 Pa", "Pressure downstream of valve and load (gauge 0)"),
+    Param("circuit.initial_pressure", "quantity_or_choice", "cracking",
+          "Line pressure at t = 0: a pressure, 'cracking', or 'load' (steady pressure of the load orifice)",
+          f"{T} ch. V: PMTG 608 psi", choices=("cracking", "load"), item_dim="pressure"),
+    Param("circuit.pump.profile", "choice", "constant", "Pump flow profile", f"{T} figs. 19–21",
+          choices=("constant", "step", "ramp", "step_decay")),
+    Param("circuit.pump.flow", "flow", REQUIRED, "Pump flow (final value)", f"{T} ch. V: 20 GPM = 77 in³/s", ">=0"),
+    Param("circuit.pump.initial_flow", "flow", "0 m^3/s", "Pump flow before start_time", "", ">=0"),
+    Param("circuit.pump.start_time", "time", "0 s", "When the profile starts", "", ">=0"),
+    Param("circuit.pump.ramp_time", "time", "0 s", "ramp: time to reach flow", "", ">=0"),
+    Param("circuit.pump.peak_flow", "flow", None, "step_decay: flow right after the step", "", ">=0"),
+    Param("circuit.pump.time_constant", "time", None, "step_decay: decay time constant", "", ">0"),
+    Param("circuit.load.enabled", "bool", True, "Include the load orifice when the section is present"),
+    Param("circuit.load.discharge_coefficient", "dimensionless", 0.6, "C_d of the load orifice", "", "(0,1]"),
+    Param("circuit.load.profile", "choice", "constant", "Opening profile of the load orifice",
+          f"{T} fig. 29: diversion (step) or needle valve (ramp)", choices=("constant", "step", "ramp", "exponential")),
+    Param("circuit.load.area", "area", REQUIRED, "Orifice area after the profile (0 = blocked)", "", ">=0"),
+    Param("circuit.load.initial_area", "area", "0 m^2", "Orifice area before start_time", "", ">=0"),
+    Param("circuit.load.start_time", "time", "0 s", "When the area starts to change", "", ">=0"),
+    Param("circuit.load.ramp_time", "time", "0 s", "ramp: closing/opening time", "", ">=0"),
+    Param("circuit.load.time_constant", "time", None, "exponential: time constant", "", ">0"),
+    # ---------------------------------------------------------------- simulation
+    Param("simulation.duration", "time", "60 ms", "Simulated time", f"{T} Tables 3–7: 30–60 ms", ">0"),
+    Param("simulation.output_step", "time", "1 ms", "Output sampling interval (plus a row at every event)",
+          f"{T}: DT = 0.001 s", ">0"),
+    Param("simulation.method", "choice", "DOP853", "Integrator (scipy.integrate)", "",
+          choices=("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")),
+    Param("simulation.rtol", "dimensionless", 1e-8, "Relative tolerance", "", ">0"),
+    Param("simulation.atol", "dimensionless", 1e-10, "Absolute tolerance, relative to each state's natural scale",
+          "", ">0"),
+    Param("simulation.max_step", "time", "0 s", "Largest step (0: 1/16 of the fastest natural period)", "", ">=0"),
+    Param("simulation.max_impacts", "int", 100000, "Stop with an error after this many impacts", "", ">0"),
+    # ---------------------------------------------------------------- legacy (thesis program, Fig. 28)
+    Param("legacy.time_step", "time", "0.001 s", "DT", f"{T} Fig. 28", ">0"),
+    Param("legacy.lift_step", "length", "0.005 in", "DX, the first trial lift increment", f"{T} Fig. 28", ">0"),
+    Param("legacy.tolerance", "length", "0.001 in", "Acceptance tolerance |S − XE|", f"{T} Fig. 28: .001", ">0"),
+    Param("legacy.area_c2", "dimensionless", 0.66, "ARFLO = c2·X² + c1·X, X in inches (.66, eq. 13 prints .68)",
+          f"{T} Fig. 28"),
+    Param("legacy.area_c1", "dimensionless", 0.834, "ARFLO coefficient of X [in]", f"{T} Fig. 28"),
+    Param("legacy.flow_constant", "dimensionless", 94.9, "B = flow_constant·ARFLO·DT, Cd·sqrt(2g/γ) in US units",
+          f"{T} Fig. 28, eq. 45"),
+    Param("legacy.gpm_constant", "dimensionless", 24.12, "Printed flow Q = gpm_constant·ARFLO·sqrt(P) [GPM]",
+          f"{T} Fig. 28"),
+    Param("legacy.rebound", "dimensionless", 0.7, "VEL = −rebound·VEL at the stop", f"{T} Fig. 28", "[0,1]"),
+    Param("legacy.velocity", "choice", "eq43", "Velocity update", f"{T} eqs. 43, 48, 49",
+          choices=("eq43", "eq48", "eq49")),
+    Param("legacy.max_iterations", "int", 10000, "Cap on the trial-lift iterations of one step (safety)",
+          "reliefsim", ">0"),
+)
+
+BY_KEY: dict[str, Param] = {p.key: p for p in PARAMS}
+SECTIONS: frozenset[str] = frozenset(p.section for p in PARAMS if p.section) | {
+    s.rpartition(".")[0] for p in PARAMS for s in [p.section] if "." in s}
+
+
+def to_markdown() -> str:
+    """The schema as a Markdown table (docs/scenarios.md)."""
+    lines = ["| key | unit / type | default | meaning | source |", "|---|---|---|---|---|"]
+    for p in PARAMS:
+        default = "required" if p.default is REQUIRED else ("—" if p.default is None else repr(p.default))
+        dim = p.dim if p.dim != "choice" else "one of " + ", ".join(p.choices)
+        if p.dim == "list":
+            dim = f"list of {p.item_dim}"
+        lines.append(f"| `{p.key}` | {dim} | {default} | {p.meaning} | {p.source} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(to_markdown())

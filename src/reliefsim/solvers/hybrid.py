@@ -1,0 +1,301 @@
+"""Event-driven reference solver for hybrid valve models.
+
+It steps a scipy ``OdeSolver`` (the classes behind ``solve_ivp``: DOP853,
+RK45, RK23, Radau, BDF, LSODA) one step at a time, and after each step looks
+for the roots of the current mode's event functions on that step's dense
+output with :func:`scipy.optimize.brentq`. A terminal root truncates the
+step; the solver applies the contact law there and restarts the integrator
+from the exact event state. This is how ``solve_ivp`` locates events; driving
+the stepper directly lets one run do thousands of impacts without a
+``solve_ivp`` call (and its set-up) per impact.
+
+Contact law (per body, see ``docs/model.md``):
+
+* free → impact at the seat (x = 0, moving down) or stop (x = x_max, moving
+  up): v⁺ = −e·v⁻; if |v⁺| < stick_velocity the body sticks to the contact;
+* stuck on the seat → lift-off when the net force becomes > 0;
+* pinned on the stop → release when the net force becomes < 0.
+
+Pressure maxima are located as roots of dp/dt (non-terminal), so the peak
+pressure is exact, not the largest sample.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SolverFailure
+from ..valves.base import FREE, SEAT, STOP, MODE_NAMES
+from .events import LIFT_OFF, RELEASE, SEAT_IMPACT, STICK, STOP_IMPACT, EventRecord, EventSpec
+
+METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+_INTERIOR_PROBES = 32
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Integration settings (scenario section ``[simulation]``)."""
+
+    duration: float
+    output_step: float = 1e-3
+    method: str = "DOP853"
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    max_step: float = 0.0          # 0: automatic, 1/16 of the fastest natural period
+    max_impacts: int = 100_000
+
+
+@dataclass
+class RawSolution:
+    times: list = field(default_factory=list)
+    states: list = field(default_factory=list)
+    modes: list = field(default_factory=list)
+    is_event: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+    peak_pressure: float = -math.inf
+    peak_time: float = 0.0
+    y_initial: np.ndarray | None = None
+    y_final: np.ndarray | None = None
+    modes_final: tuple = ()
+    complete: bool = True
+    message: str = ""
+    n_steps: int = 0
+    n_rhs: int = 0
+    wall_time: float = 0.0
+
+
+def _solver_class(method: str):
+    from scipy import integrate
+
+    return getattr(integrate, method)
+
+
+def integrate(model, opts: SolverOptions) -> RawSolution:
+    """Integrate ``model`` (see :mod:`reliefsim.valves.base`) over ``opts.duration``.
+
+    Raises
+    ------
+    SolverFailure
+        If the integrator fails or the impact cap is exceeded; ``partial``
+        is the RawSolution up to that point (``complete`` False).
+    """
+    from scipy.optimize import brentq
+
+    wall0 = _time.perf_counter()
+    cls = _solver_class(opts.method)
+    bodies = model.bodies
+    pidx = model.pressure_index
+    duration = opts.duration
+    scales = model.state_scales()
+    atol = opts.atol * scales
+    max_step = opts.max_step if opts.max_step > 0 else model.fastest_period() / 16.0
+    max_step = min(max_step, duration)
+
+    n_out = int(math.floor(duration / opts.output_step + 1e-9))
+    grid = [k * opts.output_step for k in range(n_out + 1)]
+    if duration - grid[-1] > 1e-12 * duration:
+        grid.append(duration)
+    breaks = sorted({b for b in model.breakpoints() if 0.0 < b < duration}) + [duration]
+
+    sol = RawSolution()
+    t = 0.0
+    y = np.array(model.initial_state(), dtype=float)
+    sol.y_initial = y.copy()
+    modes = list(model.initial_modes())
+    sol.peak_pressure, sol.peak_time = float(y[pidx]), 0.0
+    impacts = 0
+    next_grid = 0
+
+    def record(tt, yy, mm, is_event):
+        sol.times.append(tt)
+        sol.states.append(np.array(yy, dtype=float))
+        sol.modes.append(tuple(mm))
+        sol.is_event.append(is_event)
+
+    def add_event(tt, yy, kind, k, contact, vb, va):
+        b = bodies[k]
+        sol.events.append(EventRecord(tt, kind, b.name, contact, float(vb), float(va),
+                                      float(yy[b.x_index]), float(yy[pidx])))
+
+    def settle(tt, yy, mm):
+        """Release stuck bodies whose net force already pulls them off."""
+        for k, b in enumerate(bodies):
+            if mm[k] == SEAT and model.net_force(k, tt, yy) > 0.0:
+                mm[k] = FREE
+                add_event(tt, yy, LIFT_OFF, k, "seat", 0.0, 0.0)
+            elif mm[k] == STOP and model.net_force(k, tt, yy) < 0.0:
+                mm[k] = FREE
+                add_event(tt, yy, RELEASE, k, "stop", 0.0, 0.0)
+
+    def event_specs(mm):
+        specs = []
+        for k, b in enumerate(bodies):
+            if mm[k] == FREE:
+                specs.append(EventSpec("seat", -1, "seat", k))
+                specs.append(EventSpec("stop", +1, "stop", k))
+            elif mm[k] == SEAT:
+                specs.append(EventSpec("lift-off", +1, "release", k))
+            else:
+                specs.append(EventSpec("release", +1, "release", k))
+        specs.append(EventSpec("pressure peak", -1, "peak", -1, terminal=False))
+        return specs
+
+    def g_value(spec, tt, yy, mm):
+        k = spec.body
+        if spec.action == "seat":
+            return float(yy[bodies[k].x_index])
+        if spec.action == "stop":
+            return float(yy[bodies[k].x_index]) - bodies[k].max_lift
+        if spec.action == "release":
+            f = model.net_force(k, tt, yy)
+            return f if mm[k] == SEAT else -f
+        return model.pressure_rate(tt, yy, mm)
+
+    # grid row at t = 0, then release anything the initial state pulls off
+    record(0.0, y, modes, False)
+    next_grid = 1
+    settle(t, y, modes)
+
+    bi = 0
+    while t < duration:
+        while breaks[bi] <= t:
+            bi += 1
+        t_bound = breaks[bi]
+        mm = tuple(modes)
+
+        def fun(tt, yy, _mm=mm):
+            return model.derivatives(tt, yy, _mm)
+
+        try:
+            stepper = cls(fun, t, y, t_bound, rtol=opts.rtol, atol=atol, max_step=max_step)
+        except Exception as exc:  # pragma: no cover - scipy argument errors
+            return _fail(sol, model, f"integrator could not start: {exc}", t, y, modes, wall0)
+        specs = event_specs(mm)
+        g_old = [g_value(s, t, y, mm) for s in specs]
+        hit = None
+        while stepper.status == "running":
+            msg = stepper.step()
+            sol.n_steps += 1
+            if stepper.status == "failed":
+                return _fail(sol, model, f"integrator failed: {msg}", stepper.t, stepper.y, modes, wall0)
+            t_old, t_new, y_new = stepper.t_old, stepper.t, stepper.y
+            dense = None
+            g_new = [g_value(s, t_new, y_new, mm) for s in specs]
+            roots = []
+            for i, s in enumerate(specs):
+                a, b = s.direction * g_old[i], s.direction * g_new[i]
+                if a < 0.0 <= b:
+                    lo, hi = t_old, t_new
+                elif a == 0.0 and b > 0.0:
+                    if s.action in ("seat", "stop"):
+                        # the body starts at this contact: find where it is clear of it first
+                        dense = dense if dense is not None else stepper.dense_output()
+                        lo = None
+                        for j in range(1, _INTERIOR_PROBES):
+                            tt = t_old + (t_new - t_old) * j / _INTERIOR_PROBES
+                            if s.direction * g_value(s, tt, dense(tt), mm) < 0.0:
+                                lo = tt
+                                break
+                        if lo is None:   # never clear of it: a grazing contact
+                            roots.append((t_old, i))
+                            continue
+                        hi = t_new
+                    else:
+                        roots.append((t_old, i))
+                        continue
+                else:
+                    continue
+                dense = dense if dense is not None else stepper.dense_output()
+                f = (lambda tt, _s=s: _s.direction * g_value(_s, tt, dense(tt), mm))
+                if f(hi) == 0.0:
+                    tr = hi
+                else:
+                    tr = brentq(f, lo, hi, xtol=1e-15 * max(abs(hi), 1e-3), rtol=8.9e-16)
+                roots.append((tr, i))
+            # earliest terminal root ends the step
+            term = [r for r in roots if specs[r[1]].terminal]
+            t_end = t_new
+            if term:
+                hit = min(term)
+                t_end = hit[0]
+            if roots and dense is None:
+                dense = stepper.dense_output()
+            for tr, i in roots:
+                if not specs[i].terminal and tr <= t_end:
+                    yp = y_new if tr == t_new else dense(tr)
+                    if yp[pidx] > sol.peak_pressure:
+                        sol.peak_pressure, sol.peak_time = float(yp[pidx]), tr
+            # grid samples inside (t_old, t_end]
+            while next_grid < len(grid) and grid[next_grid] <= t_end:
+                tg = grid[next_grid]
+                if tg == t_new:
+                    yg = y_new
+                else:
+                    dense = dense if dense is not None else stepper.dense_output()
+                    yg = dense(tg)
+                record(tg, yg, mm, False)
+                next_grid += 1
+            if hit is not None:
+                y_end = dense(t_end) if t_end != t_new else np.array(y_new)
+                if y_end[pidx] > sol.peak_pressure:
+                    sol.peak_pressure, sol.peak_time = float(y_end[pidx]), t_end
+                break
+            if y_new[pidx] > sol.peak_pressure:
+                sol.peak_pressure, sol.peak_time = float(y_new[pidx]), t_new
+            g_old = g_new
+        sol.n_rhs += stepper.nfev
+        if hit is None:
+            t, y = t_bound, np.array(stepper.y)
+            continue
+        # ---- apply the event at t_end
+        t, y = t_end, np.array(y_end)
+        spec = specs[hit[1]]
+        k = spec.body
+        b = bodies[k]
+        if spec.action in ("seat", "stop"):
+            impacts += 1
+            vb = float(y[b.v_index])
+            if spec.action == "seat":
+                y[b.x_index] = 0.0
+                e, contact, kind, stuck_mode = b.seat_restitution, "seat", SEAT_IMPACT, SEAT
+            else:
+                y[b.x_index] = b.max_lift
+                e, contact, kind, stuck_mode = b.stop_restitution, "stop", STOP_IMPACT, STOP
+            va = -e * vb
+            if abs(va) < b.stick_velocity or (va > 0.0) != (spec.action == "seat"):
+                # too slow to bounce, or a grazing touch: it stays on the contact
+                y[b.v_index] = 0.0
+                add_event(t, y, kind, k, contact, vb, 0.0 if abs(va) < b.stick_velocity else va)
+                add_event(t, y, STICK, k, contact, 0.0, 0.0)
+                modes[k] = stuck_mode
+            else:
+                y[b.v_index] = va
+                add_event(t, y, kind, k, contact, vb, va)
+            if impacts > opts.max_impacts:
+                record(t, y, modes, True)
+                return _fail(sol, model, f"more than {opts.max_impacts} impacts (simulation.max_impacts): "
+                             "the motion accumulates impacts without sticking", t, y, modes, wall0)
+        else:  # release from a contact
+            modes[k] = FREE
+            add_event(t, y, LIFT_OFF if mm[k] == SEAT else RELEASE, k, MODE_NAMES[mm[k]], 0.0, 0.0)
+        settle(t, y, modes)
+        record(t, y, modes, True)
+
+    sol.y_final = y
+    sol.modes_final = tuple(modes)
+    sol.wall_time = _time.perf_counter() - wall0
+    return sol
+
+
+def _fail(sol, model, message, t, y, modes, wall0):
+    sol.complete = False
+    sol.message = f"{message} at t = {t:.9g} s, state = " + ", ".join(
+        f"{n}={v:.6g}" for n, v in zip(model.state_names, y))
+    sol.y_final = np.array(y, dtype=float)
+    sol.modes_final = tuple(modes)
+    sol.wall_time = _time.perf_counter() - wall0
+    raise SolverFailure(sol.message, t, np.array(y), partial=sol)

@@ -1,0 +1,223 @@
+"""The one pint registry of reliefsim, and conversion of user strings to SI.
+
+pint lives only here and at the edges (scenario loading, output formatting);
+everything inside the models and solvers is plain SI floats.
+
+``gpm`` is the US gallon per minute (3.785411784 L/min) and ``lpm`` the litre
+per minute.  A *weight* density such as ``0.031 lbf/in^3`` is accepted where a
+density is expected and divided by standard gravity, 9.80665 m/s².
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Any
+
+from .errors import InputError
+
+STANDARD_GRAVITY = 9.80665  # [m/s^2], exact by definition (CGPM 1901)
+
+# dimension name -> (pint dimensionality string, SI unit, words for messages)
+DIMENSIONS: dict[str, tuple[str, str, str]] = {
+    "length": ("[length]", "m", "length"),
+    "area": ("[length]**2", "m**2", "area"),
+    "volume": ("[length]**3", "m**3", "volume"),
+    "time": ("[time]", "s", "time"),
+    "mass": ("[mass]", "kg", "mass"),
+    "force": ("[force]", "N", "force"),
+    "pressure": ("[pressure]", "Pa", "pressure"),
+    "flow": ("[length]**3/[time]", "m**3/s", "volume/time"),
+    "velocity": ("[length]/[time]", "m/s", "length/time"),
+    "stiffness": ("[force]/[length]", "N/m", "force/length"),
+    "damping": ("[force]*[time]/[length]", "N*s/m", "force*time/length"),
+    "density": ("[mass]/[length]**3", "kg/m**3", "mass/volume (or weight/volume)"),
+    "angle": ("[]", "rad", "angle"),
+    "dimensionless": ("[]", "", "dimensionless number"),
+}
+
+
+@lru_cache(maxsize=1)
+def registry():
+    """Return the shared :class:`pint.UnitRegistry` (created on first use)."""
+    import pint
+
+    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    ureg.define("gpm = gallon / minute = GPM")
+    ureg.define("lpm = liter / minute = LPM")
+    ureg.define("cc = cubic_centimeter")
+    return ureg
+
+
+def _describe_dims(q) -> str:
+    """Name the dimension of a quantity in the words of DIMENSIONS."""
+    for name, (dims, _si, words) in DIMENSIONS.items():
+        if name in ("angle", "dimensionless"):
+            continue
+        if q.check(dims):
+            return words
+    if q.dimensionless:
+        return "dimensionless"
+    if q.check("[force]/[length]**3"):
+        return "weight/volume"
+    return str(q.dimensionality)
+
+
+def to_si(value: Any, dimension: str, key: str = "value", source: str | None = None) -> float:
+    """Convert a user value with units to an SI float.
+
+    Parameters
+    ----------
+    value : str or float
+        ``"750 psi"``, ``"20 gpm"``, ``"0.031 lbf/in^3"``...  A bare number
+        is accepted only for dimensionless quantities (and for angles, as
+        degrees is *not* assumed: write ``"30 deg"``).
+    dimension : str
+        A key of :data:`DIMENSIONS`.
+    key, source : str
+        Used in the error message.
+
+    Returns
+    -------
+    float
+        The value in SI units (angles in radians).
+
+    Examples
+    --------
+    >>> round(to_si("750 psi", "pressure"), 1)
+    5171068.0
+    >>> round(to_si("20 gpm", "flow") * 60000, 4)   # L/min
+    75.7082
+    >>> round(to_si("0.031 lbf/in^3", "density"), 2)  # weight density / g0
+    858.08
+    """
+    dims, si_unit, words = DIMENSIONS[dimension]
+    if isinstance(value, bool):
+        raise InputError(key, value, f"needs a {words}, got a boolean", source)
+    if isinstance(value, (int, float)):
+        if dimension == "dimensionless":
+            x = float(value)
+            _check_finite(x, key, value, source)
+            return x
+        raise InputError(key, value, f"needs a {words} with units, e.g. '{_example(dimension)}'", source)
+    if not isinstance(value, str):
+        raise InputError(key, value, f"needs a {words} as a string with units, got {type(value).__name__}", source)
+    text = value.strip()
+    if not text:
+        raise InputError(key, value, f"needs a {words}, got an empty string", source)
+    ureg = registry()
+    try:
+        q = ureg.Quantity(text)
+    except Exception:
+        raise InputError(key, value, f"needs a {words} like '{_example(dimension)}', could not parse it", source) from None
+    if not isinstance(q, ureg.Quantity):  # a bare number string
+        q = ureg.Quantity(float(q), "")
+    mag = q.magnitude
+    if not isinstance(mag, (int, float)):
+        raise InputError(key, value, f"needs a single {words}", source)
+    _check_finite(float(mag), key, value, source)
+    if dimension == "density" and q.check("[force]/[length]**3"):
+        return float(q.to("N/m**3").magnitude) / STANDARD_GRAVITY
+    if dimension == "angle":
+        if not q.dimensionless:
+            raise InputError(key, value, f"needs an angle, got {_describe_dims(q)}", source)
+        if q.unitless:
+            raise InputError(key, value, "needs an angle with units, e.g. '30 deg'", source)
+        return float(q.to("radian").magnitude)
+    if not q.check(dims):
+        raise InputError(key, value, f"needs {words}, got {_describe_dims(q)}", source)
+    return float(q.to(si_unit).magnitude) if si_unit else float(q.to("").magnitude)
+
+
+def _check_finite(x: float, key: str, value: Any, source: str | None) -> None:
+    if not math.isfinite(x):
+        raise InputError(key, value, "needs a finite number, got NaN or infinity", source)
+
+
+_EXAMPLES = {
+    "length": "0.5 mm", "area": "0.222 in^2", "volume": "462 in^3", "time": "1 ms",
+    "mass": "0.0006 lbf*s^2/in", "force": "135 lbf", "pressure": "750 psi",
+    "flow": "20 gpm", "velocity": "1 m/s", "stiffness": "1030 lbf/in",
+    "damping": "0.3 lbf*s/in", "density": "870 kg/m^3", "angle": "30 deg",
+    "dimensionless": "0.6",
+}
+
+
+def _example(dimension: str) -> str:
+    return _EXAMPLES[dimension]
+
+
+# ---------------------------------------------------------------- output units
+# Unit systems for tables and CSV columns: quantity -> (pint unit, column suffix, label)
+UNIT_SYSTEMS: dict[str, dict[str, tuple[str, str, str]]] = {
+    "si": {
+        "time": ("s", "s", "s"),
+        "length": ("m", "m", "m"),
+        "velocity": ("m/s", "m_s", "m/s"),
+        "acceleration": ("m/s**2", "m_s2", "m/s²"),
+        "pressure": ("Pa", "pa", "Pa"),
+        "flow": ("m**3/s", "m3_s", "m³/s"),
+        "area": ("m**2", "m2", "m²"),
+        "force": ("N", "n", "N"),
+        "stiffness": ("N/m", "n_m", "N/m"),
+        "damping": ("N*s/m", "n_s_m", "N·s/m"),
+        "mass": ("kg", "kg", "kg"),
+        "volume": ("m**3", "m3", "m³"),
+        "density": ("kg/m**3", "kg_m3", "kg/m³"),
+        "angle": ("deg", "deg", "°"),
+        "dimensionless": ("", "", ""),
+    },
+    "us": {
+        "time": ("s", "s", "s"),
+        "length": ("inch", "in", "in"),
+        "velocity": ("inch/s", "in_s", "in/s"),
+        "acceleration": ("inch/s**2", "in_s2", "in/s²"),
+        "pressure": ("psi", "psi", "psi"),
+        "flow": ("gpm", "gpm", "GPM"),
+        "area": ("inch**2", "in2", "in²"),
+        "force": ("lbf", "lbf", "lbf"),
+        "stiffness": ("lbf/inch", "lbf_in", "lbf/in"),
+        "damping": ("lbf*s/inch", "lbf_s_in", "lbf·s/in"),
+        "mass": ("lbf*s**2/inch", "lbf_s2_in", "lbf·s²/in"),
+        "volume": ("inch**3", "in3", "in³"),
+        "density": ("lb/inch**3", "lb_in3", "lb/in³"),
+        "angle": ("deg", "deg", "°"),
+        "dimensionless": ("", "", ""),
+    },
+}
+
+# "pretty" SI for humans (bar, mm, L/min), used by `check` and reports
+UNIT_SYSTEMS["si_eng"] = dict(UNIT_SYSTEMS["si"])
+UNIT_SYSTEMS["si_eng"].update({
+    "length": ("mm", "mm", "mm"), "pressure": ("bar", "bar", "bar"),
+    "flow": ("lpm", "l_min", "L/min"), "area": ("mm**2", "mm2", "mm²"),
+    "volume": ("cm**3", "cm3", "cm³"), "velocity": ("m/s", "m_s", "m/s"),
+    "stiffness": ("N/mm", "n_mm", "N/mm"), "mass": ("g", "g", "g"),
+})
+
+
+@lru_cache(maxsize=None)
+def si_factor(quantity: str, system: str) -> float:
+    """Factor to multiply an SI value by to express it in ``system`` units.
+
+    >>> round(si_factor("pressure", "us") * 1e5, 4)   # 1 bar in psi
+    14.5038
+    """
+    if system not in UNIT_SYSTEMS:
+        raise InputError("--units", system, f"expected one of {', '.join(k for k in UNIT_SYSTEMS if k != 'si_eng')}")
+    unit = UNIT_SYSTEMS[system][quantity][0]
+    if quantity == "dimensionless":
+        return 1.0
+    if quantity == "angle":
+        return 180.0 / math.pi
+    si = UNIT_SYSTEMS["si"][quantity][0]
+    ureg = registry()
+    return float(ureg.Quantity(1.0, si).to(unit).magnitude)
+
+
+def unit_label(quantity: str, system: str) -> str:
+    return UNIT_SYSTEMS[system][quantity][2]
+
+
+def column_suffix(quantity: str, system: str) -> str:
+    return UNIT_SYSTEMS[system][quantity][1]

@@ -1,0 +1,182 @@
+"""Direct-acting poppet relief valve (thesis ch. III–IV, eqs. 15–34).
+
+Equations, all in SI (see ``docs/model.md``)::
+
+    m ẍ = (p − p_t)·A_p − (F_0 + k x) − c ẋ − F_flow(x, p)         (eqs. 15–25)
+    (V/β) ṗ = Q_pump(t) − Cd·A_F(x)·sqrt(2(p − p_t)/ρ) − Q_load(t, p) [− A_p ẋ]
+    0 ≤ x ≤ x_max, impacts with restitution e at the seat and the stop
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..circuit import Circuit
+from ..physics.forces import flow_force
+from ..physics.orifice import orifice_flow
+from .base import FREE, SEAT, STOP, Body
+from .flow_area import FlowArea
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """Hydraulic fluid: mass density ρ [kg/m³] and bulk modulus β [Pa]."""
+
+    density: float
+    bulk_modulus: float
+
+
+@dataclass(frozen=True)
+class DirectValve:
+    """Parameters of a direct-acting relief valve, in SI units.
+
+    The meaning, unit, default and source of every field is declared once, in
+    :mod:`reliefsim.scenario.schema`.
+    """
+
+    mass: float
+    spring_rate: float
+    preload: float
+    pressure_area: float
+    discharge_coefficient: float
+    max_lift: float
+    flow_area: FlowArea
+    stop_restitution: float = 0.7
+    seat_restitution: float = 0.0
+    damping: float = 0.0
+    flow_force: bool = False
+    jet_angle: float = math.radians(69.0)
+    velocity_coefficient: float = 0.98
+    stick_velocity: float = 1e-3
+    laminar_pressure: float = 0.0
+    displacement_flow: bool = False
+    type: str = "direct"
+
+    def cracking_pressure(self, tank_pressure: float = 0.0) -> float:
+        """Inlet pressure at which the pressure force equals the preload [Pa]."""
+        return tank_pressure + self.preload / self.pressure_area
+
+    def natural_frequency(self) -> float:
+        """Undamped natural frequency sqrt(k/m)/2π [Hz]."""
+        return math.sqrt(self.spring_rate / self.mass) / (2.0 * math.pi)
+
+
+# state layout
+X, V, P, VOL_PUMP, VOL_VALVE, VOL_LOAD = range(6)
+STATE_NAMES = ("lift", "velocity", "pressure", "pumped_volume", "valve_volume", "load_volume")
+
+
+class DirectValveModel:
+    """Hybrid model of a direct valve in its circuit (see :mod:`.base`)."""
+
+    state_names = STATE_NAMES
+    pressure_index = P
+
+    def __init__(self, valve: DirectValve, fluid: Fluid, circuit: Circuit):
+        self.valve, self.fluid, self.circuit = valve, fluid, circuit
+        self.bodies = (Body("poppet", X, V, valve.mass, valve.max_lift, valve.seat_restitution,
+                            valve.stop_restitution, valve.stick_velocity),)
+        self._capacitance = circuit.volume / fluid.bulk_modulus
+
+    # -------------------------------------------------------------- pieces
+    def valve_flow(self, x: float, p: float) -> float:
+        v = self.valve
+        return orifice_flow(v.discharge_coefficient, v.flow_area.area(x),
+                            p - self.circuit.tank_pressure, self.fluid.density, v.laminar_pressure)
+
+    def load_flow(self, t: float, p: float) -> float:
+        load = self.circuit.load
+        if load is None:
+            return 0.0
+        return orifice_flow(load.discharge_coefficient, load.area(t), p - self.circuit.tank_pressure,
+                            self.fluid.density, self.valve.laminar_pressure)
+
+    def force(self, t: float, x: float, v: float, p: float) -> float:
+        """Net force on the poppet without contact reactions [N], + opens."""
+        val = self.valve
+        dp = p - self.circuit.tank_pressure
+        f = dp * val.pressure_area - val.preload - val.spring_rate * x - val.damping * v
+        if val.flow_force:
+            f -= flow_force(val.discharge_coefficient, val.velocity_coefficient,
+                            val.flow_area.area(x), dp, val.jet_angle)
+        return f
+
+    # -------------------------------------------------------------- protocol
+    def initial_state(self) -> np.ndarray:
+        y = np.zeros(6)
+        y[P] = self.circuit.initial_pressure
+        return y
+
+    def initial_modes(self) -> tuple[int, ...]:
+        return (SEAT,)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return self.circuit.breakpoints()
+
+    def net_force(self, k: int, t: float, y) -> float:
+        return self.force(t, y[X], y[V], y[P])
+
+    def derivatives(self, t: float, y, modes) -> np.ndarray:
+        x, v, p = float(y[0]), float(y[1]), float(y[2])
+        q_pump = self.circuit.pump(t)
+        q_valve = self.valve_flow(x, p)
+        q_load = self.load_flow(t, p)
+        if modes[0] == FREE:
+            acc = self.force(t, x, v, p) / self.valve.mass
+        else:
+            v = 0.0
+            acc = 0.0
+        q_net = q_pump - q_valve - q_load
+        if self.valve.displacement_flow:
+            q_net -= self.valve.pressure_area * v
+        return np.array([v, acc, q_net / self._capacitance, q_pump, q_valve, q_load])
+
+    def pressure_rate(self, t: float, y, modes) -> float:
+        """dp/dt [Pa/s], the function whose roots are the pressure extrema."""
+        x, v, p = float(y[0]), float(y[1]), float(y[2])
+        q = self.circuit.pump(t) - self.valve_flow(x, p) - self.load_flow(t, p)
+        if self.valve.displacement_flow and modes[0] == FREE:
+            q -= self.valve.pressure_area * v
+        return q / self._capacitance
+
+    def outputs(self, t: float, y, modes) -> dict[str, float]:
+        x, v, p = float(y[0]), float(y[1]), float(y[2])
+        free = modes[0] == FREE
+        return {
+            "lift": x,
+            "velocity": v if free else 0.0,
+            "acceleration": self.force(t, x, v, p) / self.valve.mass if free else 0.0,
+            "pressure": p,
+            "valve_flow": self.valve_flow(x, p),
+            "flow_area": self.valve.flow_area.area(x),
+            "load_flow": self.load_flow(t, p),
+            "pump_flow": self.circuit.pump(t),
+        }
+
+    def mass_balance_error(self, y0, y1) -> float:
+        """Relative error of ∫(Q_pump − Q_valve − Q_load)dt [− A_p Δx] against (V/β)Δp."""
+        stored = self._capacitance * (y1[P] - y0[P])
+        net = (y1[VOL_PUMP] - y0[VOL_PUMP]) - (y1[VOL_VALVE] - y0[VOL_VALVE]) - (y1[VOL_LOAD] - y0[VOL_LOAD])
+        if self.valve.displacement_flow:
+            net -= self.valve.pressure_area * (y1[X] - y0[X])
+        throughput = abs(y1[VOL_PUMP] - y0[VOL_PUMP]) + abs(y1[VOL_VALVE] - y0[VOL_VALVE]) \
+            + abs(y1[VOL_LOAD] - y0[VOL_LOAD])
+        # relative to the stored volume; guarded for runs that end where they began
+        scale = max(abs(stored), abs(net), 1e-6 * throughput, 1e-300)
+        return abs(net - stored) / scale
+
+    def state_scales(self) -> np.ndarray:
+        """Natural magnitude of each state, to make atol relative."""
+        val, c = self.valve, self.circuit
+        p_ref = max(val.cracking_pressure(c.tank_pressure), abs(c.initial_pressure), 1e5)
+        v_ref = val.max_lift * math.sqrt(val.spring_rate / val.mass)
+        q_ref = max(abs(c.pump.value), abs(c.pump.initial), abs(c.pump.peak), 1e-6)
+        vol = q_ref * 1e-3
+        return np.array([val.max_lift, v_ref, p_ref, vol, vol, vol])
+
+    def fastest_period(self) -> float:
+        """Shortest natural period of the mechanical parts [s] (limits max_step)."""
+        return 2.0 * math.pi * math.sqrt(self.valve.mass / self.valve.spring_rate)
