@@ -32,6 +32,7 @@ DIMENSIONS: dict[str, tuple[str, str, str]] = {
     "stiffness": ("[force]/[length]", "N/m", "force/length"),
     "damping": ("[force]*[time]/[length]", "N*s/m", "force*time/length"),
     "density": ("[mass]/[length]**3", "kg/m**3", "mass/volume (or weight/volume)"),
+    "compliance": ("[length]**3/[pressure]", "m**3/Pa", "volume/pressure"),
     "angle": ("[]", "rad", "angle"),
     "dimensionless": ("[]", "", "dimensionless number"),
 }
@@ -138,7 +139,7 @@ _EXAMPLES = {
     "length": "0.5 mm", "area": "0.222 in^2", "volume": "462 in^3", "time": "1 ms",
     "mass": "0.0006 lbf*s^2/in", "force": "135 lbf", "pressure": "750 psi",
     "flow": "20 gpm", "velocity": "1 m/s", "stiffness": "1030 lbf/in",
-    "damping": "0.3 lbf*s/in", "density": "870 kg/m^3", "angle": "30 deg",
+    "damping": "0.3 lbf*s/in", "density": "870 kg/m^3", "compliance": "0.002 in^5/lbf", "angle": "30 deg",
     "dimensionless": "0.6",
 }
 

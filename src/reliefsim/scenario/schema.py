@@ -147,6 +147,8 @@ PARAMS: tuple[Param, ...] = (
     Param("legacy.gpm_constant", "dimensionless", 24.12, "Printed flow Q = gpm_constant·ARFLO·sqrt(P) [GPM]",
           f"{T} Fig. 28"),
     Param("legacy.rebound", "dimensionless", 0.7, "VEL = −rebound·VEL at the stop", f"{T} Fig. 28", "[0,1]"),
+    Param("legacy.compressibility", "compliance", None, "COMP = V/β (default: circuit.volume / fluid.bulk_modulus)",
+          f"{T} ch. V item 7: .002 in⁵/lb (462/225,000 rounded)", ">0"),
     Param("legacy.velocity", "choice", "eq43", "Velocity update", f"{T} eqs. 43, 48, 49",
           choices=("eq43", "eq48", "eq49")),
     Param("legacy.max_iterations", "int", 10000, "Cap on the trial-lift iterations of one step (safety)",
