@@ -43,7 +43,10 @@ def registry():
     """Return the shared :class:`pint.UnitRegistry` (created on first use)."""
     import pint
 
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    try:  # pint caches its parsed definition files: a much faster cold start
+        ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+    except Exception:  # pragma: no cover - unwritable cache folder
+        ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     ureg.define("gpm = gallon / minute = GPM")
     ureg.define("lpm = liter / minute = LPM")
     ureg.define("cc = cubic_centimeter")
@@ -92,6 +95,8 @@ def to_si(value: Any, dimension: str, key: str = "value", source: str | None = N
     >>> round(to_si("0.031 lbf/in^3", "density"), 2)  # weight density / g0
     858.08
     """
+    if isinstance(value, str):
+        return _str_to_si(value, dimension, key, source)
     dims, si_unit, words = DIMENSIONS[dimension]
     if isinstance(value, bool):
         raise InputError(key, value, f"needs a {words}, got a boolean", source)
@@ -101,8 +106,20 @@ def to_si(value: Any, dimension: str, key: str = "value", source: str | None = N
             _check_finite(x, key, value, source)
             return x
         raise InputError(key, value, f"needs a {words} with units, e.g. '{_example(dimension)}'", source)
-    if not isinstance(value, str):
-        raise InputError(key, value, f"needs a {words} as a string with units, got {type(value).__name__}", source)
+    raise InputError(key, value, f"needs a {words} as a string with units, got {type(value).__name__}", source)
+
+
+def _str_to_si(value: str, dimension: str, key: str, source: str | None) -> float:
+    try:
+        return _parse_cached(value, dimension)
+    except InputError as exc:
+        raise InputError(key, value, exc.expected, source) from None
+
+
+@lru_cache(maxsize=4096)
+def _parse_cached(value: str, dimension: str) -> float:
+    key, source = "value", None
+    dims, si_unit, words = DIMENSIONS[dimension]
     text = value.strip()
     if not text:
         raise InputError(key, value, f"needs a {words}, got an empty string", source)
@@ -117,6 +134,8 @@ def to_si(value: Any, dimension: str, key: str = "value", source: str | None = N
     if not isinstance(mag, (int, float)):
         raise InputError(key, value, f"needs a single {words}", source)
     _check_finite(float(mag), key, value, source)
+    if q.unitless and dimension not in ("dimensionless", "angle"):
+        raise InputError(key, value, f"needs a {words} with units, e.g. '{_example(dimension)}'", source)
     if dimension == "density" and q.check("[force]/[length]**3"):
         return float(q.to("N/m**3").magnitude) / STANDARD_GRAVITY
     if dimension == "angle":

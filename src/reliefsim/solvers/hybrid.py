@@ -96,7 +96,8 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
     max_step = min(max_step, duration)
 
     n_out = int(math.floor(duration / opts.output_step + 1e-9))
-    grid = [k * opts.output_step for k in range(n_out + 1)]
+    # 12 significant digits: k·Δt lands on breakpoints such as 5 ms exactly
+    grid = [float(f"{k * opts.output_step:.12g}") for k in range(n_out + 1)]
     if duration - grid[-1] > 1e-12 * duration:
         grid.append(duration)
     breaks = sorted({b for b in model.breakpoints() if 0.0 < b < duration}) + [duration]
@@ -145,6 +146,7 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
         return specs
 
     def g_value(spec, tt, yy, mm):
+        tt = min(tt, t_left)
         k = spec.body
         if spec.action == "seat":
             return float(yy[bodies[k].x_index])
@@ -160,6 +162,7 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
     next_grid = 1
     settle(t, y, modes)
 
+    t_left = duration
     bi = 0
     while t < duration:
         while breaks[bi] <= t:
@@ -167,8 +170,12 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
         t_bound = breaks[bi]
         mm = tuple(modes)
 
-        def fun(tt, yy, _mm=mm):
-            return model.derivatives(tt, yy, _mm)
+        # inside a segment the forcing is evaluated at its left limit at t_bound, so
+        # that an integrator stage at the breakpoint does not see the next profile piece
+        t_left = math.nextafter(t_bound, -math.inf)
+
+        def fun(tt, yy, _mm=mm, _tl=t_left):
+            return model.derivatives(tt if tt <= _tl else _tl, yy, _mm)
 
         try:
             stepper = cls(fun, t, y, t_bound, rtol=opts.rtol, atol=atol, max_step=max_step)
@@ -195,8 +202,7 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
                         # the body starts at this contact: find where it is clear of it first
                         dense = dense if dense is not None else stepper.dense_output()
                         lo = None
-                        for j in range(1, _INTERIOR_PROBES):
-                            tt = t_old + (t_new - t_old) * j / _INTERIOR_PROBES
+                        for tt in _clear_probes(model, specs, s, t_old, t_new, dense, mm):
                             if s.direction * g_value(s, tt, dense(tt), mm) < 0.0:
                                 lo = tt
                                 break
@@ -289,6 +295,26 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
     sol.modes_final = tuple(modes)
     sol.wall_time = _time.perf_counter() - wall0
     return sol
+
+
+def _clear_probes(model, specs, spec, t_old, t_new, dense, mm):
+    """Instants at which a body that starts on a contact may be clear of it.
+
+    First the apex of its flight, |v/a| after leaving, predicted from the
+    velocity and acceleration at t_old (a short rebound can fit inside one
+    step), then a uniform scan of the step.
+    """
+    b = model.bodies[spec.body]
+    y0 = dense(t_old)
+    v0 = float(y0[b.v_index])
+    a0 = float(model.derivatives(t_old, y0, mm)[b.v_index])
+    h = t_new - t_old
+    if a0 != 0.0 and v0 * a0 < 0.0:
+        apex = abs(v0 / a0)
+        if apex < h:
+            yield t_old + apex
+    for j in range(1, _INTERIOR_PROBES):
+        yield t_old + h * j / _INTERIOR_PROBES
 
 
 def _fail(sol, model, message, t, y, modes, wall0):

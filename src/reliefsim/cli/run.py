@@ -1,0 +1,103 @@
+"""``reliefsim run``: one transient, the thesis-style table and the result files."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .common import EXIT_SOLVER, check_units, err, load, prepare_outdir
+
+_US_TOKENS = re.compile(r"\b(psi|gpm|lbf|in|inch|in\^\d|ft|gal)\b")
+
+
+def pick_units(units: str, scenario) -> str:
+    """``auto``: US customary if the scenario's own values are written in US units."""
+    if units.lower() != "auto":
+        return check_units(units)
+    texts = [v for v in scenario.given.values() if isinstance(v, str)]
+    us = sum(bool(_US_TOKENS.search(t)) for t in texts)
+    return "us" if us * 2 >= max(1, sum(any(c.isdigit() for c in t) for t in texts)) else "si"
+
+
+def print_table(result, units: str, max_rows: int = 200) -> None:
+    """The thesis's table (TIME, TRAVEL, VELOCITY, ACCEL., PRESSURE, FLOW, FLOW AREA), grid rows only."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from ..units import si_factor, unit_label
+
+    s = result.series
+    idx = [i for i, e in enumerate(s["is_event"]) if not e]
+    stride = max(1, -(-len(idx) // max_rows))
+    shown = idx[::stride]
+    cols = [("TIME", "time", "time", 4), ("TRAVEL", "lift", "length", 4 if units == "us" else 6),
+            ("VELOCITY", "velocity", "velocity", 4), ("ACCEL.", "acceleration", "acceleration", 2),
+            ("PRESSURE", "pressure", "pressure", 2 if units == "us" else 0),
+            ("FLOW", "valve_flow", "flow", 4 if units == "us" else 8),
+            ("FLOW AREA", "flow_area", "area", 4 if units == "us" else 9)]
+    table = Table(title=f"{result.scenario.name if result.scenario else ''}  ({units.upper()} units)",
+                  box=None, header_style="bold")
+    for title, _key, q, _d in cols:
+        table.add_column(f"{title}\n{unit_label(q, units)}", justify="right")
+    for i in shown:
+        table.add_row(*[f"{s[key][i] * si_factor(q, units):.{d}f}" for _t, key, q, d in cols])
+    console = Console()
+    console.print(table)
+    if stride > 1:
+        console.print(f"(every {stride}th of {len(idx)} output rows shown; all rows are in timeseries.csv)")
+
+
+def print_summary(result, units: str) -> None:
+    from rich.console import Console
+
+    from ..report.parameters import fmt_value as fmt
+
+    s = result.summary
+    c = Console()
+    units = "si_eng" if units == "si" else units
+    p = lambda v: fmt(v, "pressure", units) if v is not None else "—"  # noqa: E731
+    c.print(f"regime [bold]{s['regime']}[/]   impacts {s['impacts']}   "
+            f"cracking {p(s['cracking_pressure_pa'])}   peak {p(s['peak_pressure_pa'])} at "
+            f"{s['peak_time_s'] * 1e3:.3f} ms   final {p(s['final_pressure_pa'])}, lift "
+            f"{fmt(s['final_lift_m'], 'length', units)}   mass balance {s['mass_balance_error']:.1e}")
+    if s["regime"] in ("chatter", "irregular", "oscillating"):
+        c.print("[yellow]note:[/] the poppet does not settle. With the given damping the operating point is not "
+                "stable; `reliefsim stability` gives the damping that would stabilise it.")
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("run")
+    def run(
+        scenario: Path = typer.Argument(..., help="Scenario TOML file."),
+        output: Optional[Path] = typer.Option(None, "-o", "--output", help="Output directory [out/<name>]."),
+        units: str = typer.Option("auto", "--units", help="us, si, or auto (as the scenario is written)."),
+        sets: List[str] = typer.Option([], "--set", help="Override a key: --set valve.damping='0.3 lbf*s/in'."),
+        table: bool = typer.Option(True, "--table/--no-table", help="Print the thesis-style time table."),
+        plot: bool = typer.Option(True, "--plot/--no-plot", help="Write plot.png."),
+    ) -> None:
+        """Simulate a scenario with the event-exact solver and write its results."""
+        if units.lower() not in ("auto", "us", "si"):
+            check_units(units)
+        sc = load(scenario, sets)
+        u = pick_units(units, sc)
+        outdir = prepare_outdir(output or Path("out") / sc.name)
+        from ..errors import SolverFailure
+        from ..output import write_all
+        from ..simulation import simulate
+
+        try:
+            result = simulate(sc)
+        except SolverFailure as exc:
+            partial = exc.partial
+            partial.summary["complete"] = False
+            write_all(partial, outdir, "si" if u == "si" else u, plot=False)
+            err(f"{sc.label}: solver failed: {exc}; partial results written to {outdir}/ (complete: false)")
+            raise typer.Exit(EXIT_SOLVER)
+        files = write_all(result, outdir, u, plot=plot)
+        if table:
+            print_table(result, u)
+        print_summary(result, u)
+        typer.echo("wrote " + ", ".join(str(f) for f in files))

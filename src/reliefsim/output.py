@@ -1,0 +1,97 @@
+"""Writing results: timeseries.csv, events.csv, summary.json (SI), in US or SI columns."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .result import SERIES_QUANTITIES
+from .units import column_suffix, si_factor
+
+_QUANTITY_NAME_ALIASES = {"acceleration": "acceleration"}
+
+
+def series_table(result, units: str = "si") -> tuple[list[str], list[np.ndarray]]:
+    """Column names with unit suffixes and the converted columns.
+
+    SI: ``time_s, lift_m, velocity_m_s, acceleration_m_s2, pressure_pa,
+    valve_flow_m3_s, flow_area_m2, ...``; US: ``lift_in, velocity_in_s,
+    pressure_psi, valve_flow_gpm, flow_area_in2, ...``.
+    """
+    names, cols = [], []
+    for key, arr in result.series.items():
+        base = key.split("__")[0]
+        quantity = SERIES_QUANTITIES.get(key) or _guess_quantity(key)
+        if quantity is None:
+            names.append(key)
+            cols.append(np.asarray(arr).astype(int) if arr.dtype == bool else np.asarray(arr))
+            continue
+        names.append(f"{base}_{column_suffix(quantity, units)}")
+        cols.append(np.asarray(arr, float) * si_factor(quantity, units))
+    return names, cols
+
+
+def _guess_quantity(key: str) -> str | None:
+    for stem, q in (("lift", "length"), ("velocity", "velocity"), ("acceleration", "acceleration"),
+                    ("pressure", "pressure"), ("flow_area", "area"), ("flow", "flow")):
+        if key.startswith(stem) or key.endswith(stem) or f"_{stem}" in key:
+            return q
+    return None
+
+
+def write_timeseries(result, path: Path, units: str = "si") -> None:
+    names, cols = series_table(result, units)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for row in zip(*cols):
+            w.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else int(v) for v in row])
+
+
+def write_events(result, path: Path, units: str = "si") -> None:
+    fv, fl, fp = si_factor("velocity", units), si_factor("length", units), si_factor("pressure", units)
+    sv, sl, sp = column_suffix("velocity", units), column_suffix("length", units), column_suffix("pressure", units)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time_s", "kind", "body", "contact", f"velocity_before_{sv}", f"velocity_after_{sv}",
+                    f"lift_{sl}", f"pressure_{sp}"])
+        for e in result.events:
+            w.writerow([f"{e.time:.12g}", e.kind, e.body, e.contact, f"{e.velocity_before * fv:.10g}",
+                        f"{e.velocity_after * fv:.10g}", f"{e.lift * fl:.10g}", f"{e.pressure * fp:.10g}"])
+
+
+def _clean(obj):
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def write_summary(summary: dict, path: Path) -> None:
+    path.write_text(json.dumps(_clean(summary), indent=2) + "\n")
+
+
+def write_all(result, outdir: Path, units: str = "si", plot: bool = True) -> list[Path]:
+    """Write the four result files; the summary is written even if the plot fails."""
+    outdir = Path(outdir)
+    files = [outdir / "timeseries.csv", outdir / "events.csv", outdir / "summary.json"]
+    write_timeseries(result, files[0], units)
+    write_events(result, files[1], units)
+    write_summary(result.summary, files[2])
+    if plot:
+        from .plotting.transient import plot_transient
+
+        files.append(outdir / "plot.png")
+        plot_transient(result, files[3], units=units)
+    return files

@@ -1,0 +1,56 @@
+"""Time-series plot of a transient: pressure, lift and flows against time."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..units import si_factor, unit_label
+
+
+def plot_transient(result, path, units: str = "us") -> Path:
+    """Write a three-panel PNG of a :class:`reliefsim.result.Result`.
+
+    Panels: inlet pressure; poppet lift (with the stop as a dashed line);
+    pump, valve and load flows. Impacts are marked on the lift panel.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    s = result.series
+    t = np.asarray(s["time"]) * 1e3
+    fp, fx, fq = si_factor("pressure", units), si_factor("length", units), si_factor("flow", units)
+    lp, lx, lq = unit_label("pressure", units), unit_label("length", units), unit_label("flow", units)
+    if units == "si":
+        fp, fx, fq, lp, lx, lq = 1e-5, 1e3, 6e4, "bar", "mm", "L/min"
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    axes[0].plot(t, np.asarray(s["pressure"]) * fp, color="C0")
+    axes[0].set_ylabel(f"pressure [{lp}]")
+    axes[1].plot(t, np.asarray(s["lift"]) * fx, color="C1")
+    sc = getattr(result, "scenario", None)
+    if sc is not None and hasattr(sc.valve, "max_lift"):
+        axes[1].axhline(sc.valve.max_lift * fx, ls="--", color="0.5", lw=1, label="stop")
+        axes[1].legend(loc="best", fontsize=8)
+    imp = [e for e in result.events if e.kind.endswith("impact")]
+    if imp:
+        axes[1].plot([e.time * 1e3 for e in imp], [e.lift * fx for e in imp], "k.", ms=3)
+    axes[1].set_ylabel(f"lift [{lx}]")
+    for key, label, color in (("pump_flow", "pump", "C2"), ("valve_flow", "valve", "C0"), ("load_flow", "load", "C3")):
+        if key in s and (key != "load_flow" or np.any(np.asarray(s[key]) != 0.0)):
+            axes[2].plot(t, np.asarray(s[key]) * fq, label=label, color=color)
+    axes[2].set_ylabel(f"flow [{lq}]")
+    axes[2].set_xlabel("time [ms]")
+    axes[2].legend(loc="best", fontsize=8)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    name = sc.name if sc is not None else ""
+    reg = result.summary.get("regime") if result.summary else None
+    fig.suptitle(f"{name} transient" + (f" — regime: {reg}" if reg else ""))
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
