@@ -39,7 +39,7 @@ def summarize(sc, model, raw, result) -> dict:
     }
     if len(s["time"]) >= 2:
         reg = classify(s["time"], s["lift"], s["pressure"], s["mode"], [e.time for e in ev_main],
-                       [e.kind for e in ev_main], main.max_lift)
+                       [e.kind for e in ev_main], main.max_lift, velocity=s["velocity"])
         out.update(reg)
     else:
         out["regime"] = "closed"

@@ -1,0 +1,533 @@
+"""Linear stability of a steady operating point (see ``docs/stability.md``).
+
+Direct valve, states (x, v, p) about a free operating point 0 < x < x_max::
+
+    m δẍ = −k_eff δx − c δẋ + A_eff δp
+    C δṗ = −K_q δx − A_d δẋ − K_c δp
+
+with C = V/β, κ = 2·Cd·Cv·cos θ (0 without flow force),
+k_eff = k + κ·A_F'(x)·Δp, A_eff = A_p − κ·A_F(x), K_q = ∂Q_valve/∂x,
+K_c = ∂Q_valve/∂p + ∂Q_load/∂p and A_d = A_p with displacement flow, else 0.
+The characteristic polynomial is::
+
+    (m s² + c s + k_eff)(C s + K_c) + A_eff·A_d·s + A_eff·K_q
+      = a3 s³ + a2 s² + a1 s + a0
+    a3 = m C,  a2 = m K_c + c C,  a1 = c K_c + k_eff C + A_eff A_d,
+    a0 = k_eff K_c + A_eff K_q
+
+Routh–Hurwitz: stable iff all a_i > 0 and a2·a1 > a3·a0, i.e.
+α c² + β c + γ > 0 with α = C K_c, β = m K_c² + C² k_eff + C A_eff A_d,
+γ = m A_eff (K_c A_d − C K_q). For γ < 0 (always so without displacement
+flow) the undamped point is unstable and the critical damping is the
+positive root, c_crit = (−β + sqrt(β² − 4αγ)) / 2α. There a pair of
+eigenvalues crosses the imaginary axis at ±iω_H with ω_H² = a1/a3 (a Hopf
+bifurcation).
+
+A generic path, :func:`numerical_jacobian` and :func:`find_equilibrium`,
+works from any model's ``derivatives()`` and is used to check the analytic
+one and for the valve types without a closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..physics.orifice import orifice_flow, orifice_flow_dp
+from .static import OperatingPoint, operating_point, steady_circuit, stop_flow
+
+TWO_PI = 2.0 * math.pi
+
+
+# ---------------------------------------------------------------- analytic linearisation
+@dataclass(frozen=True)
+class LinearCoefficients:
+    """Coefficients of the linearised direct valve at an operating point (SI)."""
+
+    mass: float          # m [kg]
+    damping: float       # c [N·s/m]
+    k_eff: float         # [N/m]
+    a_eff: float         # [m²]
+    a_disp: float        # A_d [m²]
+    k_q: float           # [m²/s]
+    k_c: float           # [m³/(s·Pa)]
+    capacitance: float   # C = V/β [m³/Pa]
+
+    def with_damping(self, c: float) -> "LinearCoefficients":
+        return replace(self, damping=float(c))
+
+    def jacobian(self) -> np.ndarray:
+        """∂(ẋ, v̇, ṗ)/∂(x, v, p)."""
+        m, c, C = self.mass, self.damping, self.capacitance
+        return np.array([[0.0, 1.0, 0.0],
+                         [-self.k_eff / m, -c / m, self.a_eff / m],
+                         [-self.k_q / C, -self.a_disp / C, -self.k_c / C]])
+
+    def polynomial(self) -> tuple[float, float, float, float]:
+        """(a3, a2, a1, a0) of the characteristic polynomial."""
+        m, c, C, kc = self.mass, self.damping, self.capacitance, self.k_c
+        return (m * C, m * kc + c * C, c * kc + self.k_eff * C + self.a_eff * self.a_disp,
+                self.k_eff * kc + self.a_eff * self.k_q)
+
+    def eigenvalues(self) -> np.ndarray:
+        return _sort(np.roots(self.polynomial()))
+
+    def hurwitz_margin(self) -> float:
+        """a2·a1 − a3·a0 (> 0 with all a_i > 0: stable)."""
+        a3, a2, a1, a0 = self.polynomial()
+        return a2 * a1 - a3 * a0
+
+    def critical_damping(self) -> tuple[float | None, float | None]:
+        """(c_crit [N·s/m], Hopf angular frequency ω_H [rad/s]).
+
+        c_crit = 0 when the point is stable without damping; None when no
+        damping c ≥ 0 stabilises it (a0 ≤ 0: a static instability).
+        """
+        m, C, kc, ke, ae, ad, kq = (self.mass, self.capacitance, self.k_c, self.k_eff, self.a_eff,
+                                    self.a_disp, self.k_q)
+        if not (self.k_eff * kc + ae * kq > 0.0) or kc <= 0.0:
+            return None, None
+        alpha = C * kc
+        beta = m * kc * kc + C * C * ke + C * ae * ad
+        gamma = m * ae * (kc * ad - C * kq)
+        if gamma >= 0.0 and beta >= 0.0:
+            return 0.0, None
+        disc = beta * beta - 4.0 * alpha * gamma
+        if disc < 0.0:
+            return None, None
+        # the larger root, written to avoid cancellation when |4αγ| ≪ β²
+        root = math.sqrt(disc)
+        c_crit = (-2.0 * gamma) / (beta + root) if beta > 0.0 else (-beta + root) / (2.0 * alpha)
+        lc = self.with_damping(c_crit)
+        a3, _a2, a1, _a0 = lc.polynomial()
+        omega = math.sqrt(a1 / a3) if a1 > 0.0 else None
+        return c_crit, omega
+
+
+def _sort(eig) -> np.ndarray:
+    """Eigenvalues by decreasing real part, then decreasing imaginary part."""
+    eig = np.asarray(eig, complex)
+    return eig[np.lexsort((-eig.imag, -eig.real))]
+
+
+def _steady_parts(scenario, flow: float | None, flow_force: bool | None = None, damping: float | None = None):
+    valve = scenario.valve
+    if flow_force is not None:
+        valve = replace(valve, flow_force=bool(flow_force))
+    if damping is not None:
+        valve = replace(valve, damping=float(damping))
+    circuit = steady_circuit(scenario.circuit, flow)
+    return valve, scenario.fluid, circuit
+
+
+def linear_coefficients(valve, fluid, circuit, op: OperatingPoint) -> LinearCoefficients:
+    """Analytic linearisation of a direct valve at a *free* operating point."""
+    pt = circuit.tank_pressure
+    dp = op.pressure_pa - pt
+    x = op.lift_m
+    area, slope = valve.flow_area.area(x), valve.flow_area.slope(x)
+    kappa = (2.0 * valve.discharge_coefficient * valve.velocity_coefficient * math.cos(valve.jet_angle)
+             if valve.flow_force else 0.0)
+    cd, rho, pl = valve.discharge_coefficient, fluid.density, valve.laminar_pressure
+    # ∂Q/∂x = Cd A_F'(x) sqrt(2Δp/ρ) (Q is linear in the area, also in the laminar blend)
+    k_q = orifice_flow(cd, 1.0, dp, rho, pl) * slope
+    k_c = orifice_flow_dp(cd, area, dp, rho, pl)
+    load = circuit.load
+    if load is not None and load.area.value > 0.0:
+        k_c += orifice_flow_dp(load.discharge_coefficient, load.area.value, dp, rho, pl)
+    return LinearCoefficients(mass=valve.mass, damping=valve.damping, k_eff=valve.spring_rate + kappa * slope * dp,
+                              a_eff=valve.pressure_area - kappa * area,
+                              a_disp=valve.pressure_area if valve.displacement_flow else 0.0,
+                              k_q=k_q, k_c=k_c, capacitance=circuit.volume / fluid.bulk_modulus)
+
+
+# ---------------------------------------------------------------- the report
+@dataclass
+class StabilityResult:
+    """Linear stability of one operating point (SI; frequencies in Hz)."""
+
+    operating_point: OperatingPoint
+    flow_force: bool
+    damping_n_s_m: float
+    eigenvalues: np.ndarray
+    stable: bool
+    natural_frequency_hz: float
+    damping_ratio: float | None
+    oscillation_frequency_hz: float | None
+    growth_rate_1_s: float
+    e_folding_time_s: float
+    critical_damping_n_s_m: float | None
+    hopf_frequency_hz: float | None
+    coefficients: LinearCoefficients | None = None
+    note: str = ""
+
+    @property
+    def verdict(self) -> str:
+        return "stable" if self.stable else "unstable"
+
+    def as_dict(self) -> dict:
+        op = self.operating_point
+        return {
+            "operating_point": {"lift_m": op.lift_m, "pressure_pa": op.pressure_pa, "flow_m3_s": op.flow_m3_s,
+                                "stop_limited": op.stop_limited, "closed": op.closed},
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues],
+            "stable": bool(self.stable),
+            "verdict": self.verdict,
+            "natural_frequency_hz": _f(self.natural_frequency_hz),
+            "damping_ratio": _f(self.damping_ratio),
+            "oscillation_frequency_hz": _f(self.oscillation_frequency_hz),
+            "growth_rate_1_s": _f(self.growth_rate_1_s),
+            "e_folding_time_s": _f(self.e_folding_time_s),
+            "critical_damping_n_s_m": _f(self.critical_damping_n_s_m),
+            "hopf_frequency_hz": _f(self.hopf_frequency_hz),
+            "flow_force": self.flow_force,
+            "damping_n_s_m": self.damping_n_s_m,
+            "note": self.note,
+        }
+
+
+def leading_pair(eig) -> complex | None:
+    """The eigenvalue with Im > 0 of the complex pair with the largest real part."""
+    osc = [z for z in eig if z.imag > 1e-9 * max(abs(z), 1e-300)]
+    return max(osc, key=lambda z: z.real) if osc else None
+
+
+def _f(x):
+    """float, or None for None."""
+    return None if x is None else float(x)
+
+
+def _efold(rate: float) -> float:
+    return 1.0 / abs(rate) if rate != 0.0 else math.inf
+
+
+def analyze(scenario, flow: float | None = None, flow_force: bool | None = None,
+            damping: float | None = None) -> StabilityResult:
+    """Linearise the scenario's direct valve at pump flow ``flow`` (default: the scenario's).
+
+    ``flow_force`` and ``damping`` override the scenario's values.
+    """
+    valve, fluid, circuit = _steady_parts(scenario, flow, flow_force, damping)
+    op = operating_point(_Parts(valve, fluid, circuit))
+    fn = math.sqrt(valve.spring_rate / valve.mass) / TWO_PI
+    if not op.free:
+        # the poppet rests on a contact: only the line pressure moves, C δṗ = −K_c δp
+        C = circuit.volume / fluid.bulk_modulus
+        dp = op.pressure_pa - circuit.tank_pressure
+        kc = 0.0
+        if op.stop_limited:
+            kc += orifice_flow_dp(valve.discharge_coefficient, valve.flow_area.area(op.lift_m), dp, fluid.density,
+                                  valve.laminar_pressure)
+        if circuit.load is not None and circuit.load.area.value > 0.0 and dp > 0.0:
+            kc += orifice_flow_dp(circuit.load.discharge_coefficient, circuit.load.area.value, dp, fluid.density,
+                                  valve.laminar_pressure)
+        lam = -kc / C
+        if op.stop_limited:
+            q_stop = stop_flow(_Parts(valve, fluid, circuit))
+            where = (f"held on the stop: the valve cannot pass {op.flow_m3_s:.6g} m³/s below the stop "
+                     f"(it reaches the stop at {q_stop:.6g} m³/s)")
+        else:
+            where = "closed on the seat (the load orifice takes the flow below cracking)"
+        note = (f"the operating point is {where}; there is no free equilibrium to linearise, "
+                "only the line pressure responds (eigenvalue −K_c·β/V)")
+        return StabilityResult(op, valve.flow_force, valve.damping, np.array([complex(lam, 0.0)]), lam < 0.0, fn,
+                               None, None, lam, _efold(lam), None, None, None, note)
+    lc = linear_coefficients(valve, fluid, circuit, op)
+    eig = lc.eigenvalues()
+    lead = eig[0]
+    pair = leading_pair(eig)
+    c_crit, w_h = lc.critical_damping()
+    zeta = (-pair.real / abs(pair)) if pair is not None else None
+    return StabilityResult(
+        operating_point=op, flow_force=valve.flow_force, damping_n_s_m=valve.damping, eigenvalues=eig,
+        stable=bool(np.all(eig.real < 0.0)), natural_frequency_hz=fn, damping_ratio=zeta,
+        oscillation_frequency_hz=(pair.imag / TWO_PI) if pair is not None else None,
+        growth_rate_1_s=float(lead.real), e_folding_time_s=_efold(float(lead.real)),
+        critical_damping_n_s_m=c_crit, hopf_frequency_hz=(w_h / TWO_PI) if w_h is not None else None,
+        coefficients=lc)
+
+
+@dataclass(frozen=True)
+class _Parts:
+    valve: object
+    fluid: object
+    circuit: object
+
+
+def analyze_flow_force(scenario, flow: float | None = None) -> dict[str, StabilityResult]:
+    """The analysis with flow force off and on: ``{"off": ..., "on": ...}``."""
+    return {"off": analyze(scenario, flow, flow_force=False), "on": analyze(scenario, flow, flow_force=True)}
+
+
+def critical_damping_table(scenario, flows) -> list[dict]:
+    """c_crit(Q) and the Hopf frequency, flow force off and on, at each flow [m³/s]."""
+    rows = []
+    for q in np.atleast_1d(np.asarray(flows, float)):
+        row = {"flow_m3_s": float(q)}
+        for tag, ff in (("off", False), ("on", True)):
+            r = analyze(scenario, float(q), flow_force=ff)
+            row[f"lift_m_{tag}"] = r.operating_point.lift_m
+            row[f"pressure_pa_{tag}"] = r.operating_point.pressure_pa
+            row[f"stop_limited_{tag}"] = r.operating_point.stop_limited
+            row[f"critical_damping_n_s_m_{tag}"] = r.critical_damping_n_s_m
+            row[f"hopf_frequency_hz_{tag}"] = r.hopf_frequency_hz
+        rows.append(row)
+    return rows
+
+
+def stability_report(scenario, flow: float | None = None, table_points: int = 11,
+                     flow_max: float | None = None) -> dict:
+    """Everything the ``stability`` command prints, as a JSON-ready dict (SI)."""
+    main = analyze(scenario, flow)
+    out = main.as_dict()
+    out["operating_point"]["valve_flow_m3_s"] = main.operating_point.valve_flow_m3_s
+    out["operating_point"]["load_flow_m3_s"] = main.operating_point.load_flow_m3_s
+    ff = analyze_flow_force(scenario, flow)
+    out["flow_force_off"] = ff["off"].as_dict()
+    out["flow_force_on"] = ff["on"].as_dict()
+    q_ref = main.operating_point.flow_m3_s
+    q_hi = flow_max if flow_max is not None else 2.0 * q_ref
+    if table_points > 0 and q_hi > 0.0:
+        flows = np.linspace(q_hi / table_points, q_hi, table_points)
+        out["critical_damping_table"] = critical_damping_table(scenario, flows)
+    for r in (out, out["flow_force_off"], out["flow_force_on"]):
+        for k, v in list(r.items()):
+            if isinstance(v, float) and not math.isfinite(v):
+                r[k] = None
+    return out
+
+
+# ---------------------------------------------------------------- generic numerical path
+def steady_model(scenario, flow: float | None = None, **valve_changes):
+    """The scenario's model with pump and load frozen at t → ∞ (and valve fields changed)."""
+    valve = replace(scenario.valve, **valve_changes) if valve_changes else scenario.valve
+    sc = replace(scenario, valve=valve, circuit=steady_circuit(scenario.circuit, flow))
+    return sc.model()
+
+
+def numerical_jacobian(model, y, modes=None, t: float = 0.0, rel_step: float = 1e-6) -> np.ndarray:
+    """Central-difference ∂f/∂y of ``model.derivatives(t, y, modes)``, all bodies free by default."""
+    y = np.asarray(y, float)
+    modes = tuple(modes) if modes is not None else (0,) * len(model.bodies)
+    scales = np.asarray(model.state_scales(), float) if hasattr(model, "state_scales") else np.ones_like(y)
+    n = len(y)
+    jac = np.empty((n, n))
+    for j in range(n):
+        h = rel_step * max(abs(y[j]), scales[j])
+        yp, ym = y.copy(), y.copy()
+        yp[j] += h
+        ym[j] -= h
+        jac[:, j] = (np.asarray(model.derivatives(t, yp, modes)) - np.asarray(model.derivatives(t, ym, modes))) / (2 * h)
+    return jac
+
+
+def dynamic_states(jac) -> np.ndarray:
+    """Indices of the states the dynamics depend on (non-zero Jacobian columns).
+
+    Accumulators such as the pumped volume feed nothing back; dropping them
+    removes only zero eigenvalues.
+    """
+    jac = np.asarray(jac)
+    return np.flatnonzero(np.any(jac != 0.0, axis=0))
+
+
+def find_equilibrium(model, y_guess, t: float = 0.0, modes=None) -> np.ndarray:
+    """Root of the dynamic states' derivatives (generic; all bodies free by default)."""
+    from scipy.optimize import root
+
+    y0 = np.asarray(y_guess, float)
+    modes = tuple(modes) if modes is not None else (0,) * len(model.bodies)
+    idx = dynamic_states(numerical_jacobian(model, y0, modes, t))
+    scales = np.asarray(model.state_scales(), float)[idx]
+
+    def f(z):
+        y = y0.copy()
+        y[idx] = z * scales
+        d = np.asarray(model.derivatives(t, y, modes))[idx]
+        return d / scales
+
+    sol = root(f, y0[idx] / scales, method="hybr", options={"xtol": 1e-13})
+    # residuals are state rates over state scales [1/s]; accept what is still at rest after ~1e-9 periods
+    rate_tol = 1e-9 / (model.fastest_period() if hasattr(model, "fastest_period") else 1.0)
+    if not (sol.success or np.max(np.abs(f(sol.x))) <= rate_tol):
+        raise ValueError(f"no equilibrium found: {sol.message}")
+    y = y0.copy()
+    y[idx] = sol.x * scales
+    return y
+
+
+def numerical_eigenvalues(model, y_eq, t: float = 0.0, modes=None) -> np.ndarray:
+    """Eigenvalues of the numerical Jacobian restricted to the dynamic states."""
+    jac = numerical_jacobian(model, y_eq, modes, t)
+    idx = dynamic_states(jac)
+    return _sort(np.linalg.eigvals(jac[np.ix_(idx, idx)]))
+
+
+def operating_state(model, op: OperatingPoint) -> np.ndarray:
+    """The model's state vector at a direct-valve operating point."""
+    y = np.zeros(len(model.state_names))
+    b = model.bodies[0]
+    y[b.x_index] = op.lift_m
+    y[model.pressure_index] = op.pressure_pa
+    return y
+
+
+def critical_damping_numeric(scenario, flow: float | None = None, c_max: float | None = None,
+                             y_guess=None) -> float | None:
+    """c_crit by root finding on the leading real part of the numerical eigenvalues.
+
+    Works for any model whose valve has a ``damping`` field; the equilibrium
+    is found from ``y_guess`` (default: the direct valve's operating point).
+    """
+    from scipy.optimize import brentq
+
+    if y_guess is None:
+        op = operating_point(_Parts(scenario.valve, scenario.fluid, steady_circuit(scenario.circuit, flow)))
+        y_guess = operating_state(steady_model(scenario, flow), op)
+        if not op.free:
+            return None
+
+    def lead(c):
+        model = steady_model(scenario, flow, damping=float(c))
+        y = find_equilibrium(model, y_guess)
+        return float(numerical_eigenvalues(model, y)[0].real)
+
+    if lead(0.0) < 0.0:
+        return 0.0
+    v = scenario.valve
+    hi = c_max if c_max is not None else 2.0 * math.sqrt(v.spring_rate * v.mass)
+    tries = 0
+    while lead(hi) >= 0.0:
+        hi *= 4.0
+        tries += 1
+        if tries > 20:
+            return None
+    return brentq(lead, 0.0, hi, xtol=1e-12 * hi, rtol=1e-12)
+
+
+# ---------------------------------------------------------------- transient confirmation
+@dataclass
+class _StartAt:
+    """A model wrapper that starts at a given state and modes (for perturbation runs)."""
+
+    model: object
+    y0: np.ndarray
+    modes0: tuple = field(default_factory=tuple)
+
+    def initial_state(self):
+        return np.array(self.y0, float)
+
+    def initial_modes(self):
+        return tuple(self.modes0)
+
+    def __getattr__(self, name):
+        return getattr(self.__dict__["model"], name)
+
+
+def perturbation_run(scenario, lift_offset: float, duration: float, output_step: float,
+                     flow: float | None = None, rtol: float = 1e-10, **valve_changes):
+    """Run the exact transient solver from the operating point with a lift offset [m].
+
+    Returns ``(Result, OperatingPoint)``; the pump and load are held at their
+    t → ∞ values, the poppet starts free at rest.
+    """
+    from ..simulation import assemble
+    from ..solvers.hybrid import integrate
+
+    valve = replace(scenario.valve, **valve_changes) if valve_changes else scenario.valve
+    sc = replace(scenario, valve=valve, circuit=steady_circuit(scenario.circuit, flow),
+                 options=replace(scenario.options, duration=duration, output_step=output_step, rtol=rtol,
+                                 atol=min(scenario.options.atol, 1e-12)))
+    op = operating_point(sc)
+    model = sc.model()
+    y0 = operating_state(model, op)
+    y0[model.bodies[0].x_index] += lift_offset
+    raw = integrate(_StartAt(model, y0, (0,) * len(model.bodies)), sc.options)
+    return assemble(sc, model, raw), op
+
+
+# ---------------------------------------------------------------- any valve type
+@dataclass
+class GenericStability:
+    """Numerical linear stability of any model at an equilibrium (SI)."""
+
+    state: np.ndarray
+    state_names: tuple
+    dynamic_states: tuple
+    eigenvalues: np.ndarray
+    stable: bool
+    damping_ratio: float | None
+    oscillation_frequency_hz: float | None
+    growth_rate_1_s: float
+
+    def as_dict(self) -> dict:
+        return {"state": dict(zip(self.state_names, map(float, self.state))),
+                "dynamic_states": [self.state_names[i] for i in self.dynamic_states],
+                "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues],
+                "stable": bool(self.stable), "damping_ratio": _f(self.damping_ratio),
+                "oscillation_frequency_hz": _f(self.oscillation_frequency_hz), "growth_rate_1_s": self.growth_rate_1_s}
+
+
+def analyze_generic(scenario, flow: float | None = None, y_guess=None, settle_time: float | None = None,
+                    **valve_changes) -> GenericStability:
+    """Linear stability of any valve type by the numerical path.
+
+    The equilibrium is found from ``y_guess``, or from the end state of a
+    transient with the pump and load held at their final values (``settle_time``,
+    default the scenario's duration). Every body must end up free, strictly
+    between seat and stop; otherwise ``ValueError``.
+    """
+    model = steady_model(scenario, flow, **valve_changes)
+    if y_guess is None:
+        from ..solvers.hybrid import integrate
+
+        opts = replace(scenario.options, duration=settle_time or scenario.options.duration)
+        raw = integrate(model, opts)
+        y_guess = raw.y_final
+    y = find_equilibrium(model, y_guess)
+    for b in model.bodies:
+        if not 0.0 < y[b.x_index] < b.max_lift:
+            raise ValueError(f"no free equilibrium: {b.name} lift {y[b.x_index]:.6g} m is outside (0, {b.max_lift:.6g})")
+    jac = numerical_jacobian(model, y)
+    idx = dynamic_states(jac)
+    eig = _sort(np.linalg.eigvals(jac[np.ix_(idx, idx)]))
+    pair = leading_pair(eig)
+    return GenericStability(state=y, state_names=tuple(model.state_names), dynamic_states=tuple(int(i) for i in idx),
+                            eigenvalues=eig, stable=bool(np.all(eig.real < 0.0)),
+                            damping_ratio=(-pair.real / abs(pair)) if pair is not None else None,
+                            oscillation_frequency_hz=(pair.imag / TWO_PI) if pair is not None else None,
+                            growth_rate_1_s=float(eig[0].real))
+
+
+def generic_stability_report(scenario, flow: float | None = None) -> dict:
+    """The ``stability`` command's JSON object for valve types without the closed form.
+
+    The same keys as :func:`stability_report`; c_crit and the Hopf frequency
+    are null (the numerical path has no single damping to scan for every
+    valve type), the flow-force comparison and the c_crit table are absent.
+    """
+    model = steady_model(scenario, flow)
+    g = analyze_generic(scenario, flow)
+    b = model.bodies[0]
+    v = scenario.valve
+    fn = v.natural_frequency() if hasattr(v, "natural_frequency") else math.sqrt(
+        getattr(v, "spring_rate", 0.0) / b.mass) / TWO_PI
+    rate = g.growth_rate_1_s
+    main = getattr(v, "main", v)   # a pilot valve's main stage carries the damping and flow-force settings
+    return {
+        "operating_point": {"lift_m": float(g.state[b.x_index]), "pressure_pa": float(g.state[model.pressure_index]),
+                            "flow_m3_s": float(model.circuit.pump.value), "stop_limited": False, "closed": False,
+                            "state": g.as_dict()["state"]},
+        "eigenvalues": g.as_dict()["eigenvalues"],
+        "stable": g.stable, "verdict": "stable" if g.stable else "unstable",
+        "natural_frequency_hz": fn, "damping_ratio": _f(g.damping_ratio),
+        "oscillation_frequency_hz": _f(g.oscillation_frequency_hz),
+        "growth_rate_1_s": rate, "e_folding_time_s": _efold(rate) if rate != 0.0 else None,
+        "critical_damping_n_s_m": None, "hopf_frequency_hz": None,
+        "flow_force": bool(getattr(main, "flow_force", False)), "damping_n_s_m": float(getattr(main, "damping", 0.0)),
+        "generic": True,
+        "note": f"numerical linearisation of the {v.type} valve (states: {', '.join(g.as_dict()['dynamic_states'])}); "
+                "the closed-form critical damping covers direct valves only",
+    }

@@ -1,0 +1,253 @@
+"""Static (steady-state) characteristic of a relief valve in its circuit.
+
+At a steady operating point nothing moves and the line pressure is constant,
+so for a pump flow Q (see ``docs/static.md``)::
+
+    (p − p_t)·A_p − (F_0 + k x) − F_flow(x, p) = 0          force balance
+    Q_valve(x, p) + Q_load(p) = Q                             flow balance
+    0 ≤ x ≤ x_max
+
+with F_flow = 2·Cd·Cv·A_F(x)·(p − p_t)·cos θ when flow force is enabled. For
+a lift x the force balance gives the pressure in closed form,
+``Δp(x) = (F_0 + k x) / (A_p − 2 Cd Cv A_F(x) cos θ)``, and the total flow
+Q(x) then increases with x; the lift is the root of Q(x) = Q on
+[0, x_max]. Three cases:
+
+* ``closed``: the load orifice alone takes Q at a pressure at or below
+  cracking (x = 0, or Q = 0 without a load: the cracking point itself);
+* free: 0 < x < x_max;
+* ``stop_limited``: even at x = x_max the valve and load pass less than Q at
+  the balance pressure; the poppet is held on the stop and the pressure is
+  the one at which the valve (fully open) and load pass Q.
+
+Load-orifice and pump profiles are taken at t → ∞ (``Profile.value``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..physics.forces import flow_force
+from ..physics.orifice import orifice_flow
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """A steady operating point, SI units.
+
+    Attributes
+    ----------
+    lift_m, pressure_pa : float
+        Poppet lift [m] and inlet pressure [Pa] (absolute as in the model).
+    valve_flow_m3_s, load_flow_m3_s, flow_m3_s : float
+        Flow through the valve, through the load orifice, and the pump flow.
+    stop_limited : bool
+        The poppet rests on the stop (x = x_max) with a net opening force.
+    closed : bool
+        The poppet rests on the seat (x = 0).
+    """
+
+    lift_m: float
+    pressure_pa: float
+    valve_flow_m3_s: float
+    load_flow_m3_s: float
+    flow_m3_s: float
+    stop_limited: bool = False
+    closed: bool = False
+
+    @property
+    def free(self) -> bool:
+        """True between seat and stop (the case that can be linearised)."""
+        return not (self.stop_limited or self.closed)
+
+    def as_dict(self) -> dict:
+        return {"lift_m": self.lift_m, "pressure_pa": self.pressure_pa, "valve_flow_m3_s": self.valve_flow_m3_s,
+                "load_flow_m3_s": self.load_flow_m3_s, "flow_m3_s": self.flow_m3_s,
+                "stop_limited": self.stop_limited, "closed": self.closed}
+
+
+def steady_circuit(circuit, pump_flow: float | None = None):
+    """The circuit with pump and load profiles frozen at their t → ∞ values
+    (and the pump at ``pump_flow`` if given)."""
+    from ..circuit import LoadOrifice, Profile
+
+    q = circuit.pump.value if pump_flow is None else float(pump_flow)
+    load = circuit.load
+    if load is not None:
+        load = LoadOrifice(load.discharge_coefficient, Profile("constant", value=load.area.value))
+    return replace(circuit, pump=Profile("constant", value=q), load=load)
+
+
+class _Direct:
+    """The steady equations of a direct valve (plain SI floats)."""
+
+    def __init__(self, valve, fluid, circuit):
+        self.v, self.rho, self.pt = valve, fluid.density, circuit.tank_pressure
+        load = circuit.load
+        self.load_cd = load.discharge_coefficient if load is not None else 0.0
+        self.load_area = load.area.value if load is not None else 0.0
+        self.kappa = (2.0 * valve.discharge_coefficient * valve.velocity_coefficient * math.cos(valve.jet_angle)
+                      if valve.flow_force else 0.0)
+
+    def dp_balance(self, x: float) -> float:
+        """Δp at which the poppet is in force balance at lift x [Pa] (inf if none)."""
+        v = self.v
+        a_eff = v.pressure_area - self.kappa * v.flow_area.area(x)
+        if a_eff <= 0.0:
+            return math.inf
+        return (v.preload + v.spring_rate * x) / a_eff
+
+    def valve_flow(self, x: float, dp: float) -> float:
+        v = self.v
+        return orifice_flow(v.discharge_coefficient, v.flow_area.area(x), dp, self.rho, v.laminar_pressure)
+
+    def load_flow(self, dp: float) -> float:
+        if self.load_area <= 0.0:
+            return 0.0
+        return orifice_flow(self.load_cd, self.load_area, dp, self.rho, self.v.laminar_pressure)
+
+    def total_flow(self, x: float) -> float:
+        dp = self.dp_balance(x)
+        if not math.isfinite(dp):
+            return math.inf
+        return self.valve_flow(x, dp) + self.load_flow(dp)
+
+    def net_force(self, x: float, dp: float) -> float:
+        v = self.v
+        f = dp * v.pressure_area - v.preload - v.spring_rate * x
+        if v.flow_force:
+            f -= flow_force(v.discharge_coefficient, v.velocity_coefficient, v.flow_area.area(x), dp, v.jet_angle)
+        return f
+
+
+def _unpack(scenario_or_model):
+    """(valve, fluid, circuit) from a Scenario or a DirectValveModel."""
+    obj = scenario_or_model
+    if hasattr(obj, "valve") and hasattr(obj, "fluid") and hasattr(obj, "circuit"):
+        if getattr(obj.valve, "type", "direct") != "direct":
+            raise NotImplementedError(f"the analytic static characteristic covers direct valves, not "
+                                      f"{obj.valve.type!r}; use reliefsim.analysis.stability.find_equilibrium")
+        return obj.valve, obj.fluid, obj.circuit
+    raise TypeError("expected a Scenario or a DirectValveModel")
+
+
+def operating_point(scenario_or_model, pump_flow: float | None = None) -> OperatingPoint:
+    """Steady operating point at pump flow Q [m³/s] (default: the scenario's, t → ∞).
+
+    Examples
+    --------
+    Thesis Run 1 (750 psi valve, 20 GPM) opens to about 0.034 in at
+    about 767 psi:
+
+    >>> import reliefsim
+    >>> op = operating_point(reliefsim.load_scenario("scenarios/thesis-run1.toml"))  # doctest: +SKIP
+    >>> round(op.lift_m / 0.0254, 4), round(op.pressure_pa / 6894.757, 1)             # doctest: +SKIP
+    (0.0342, 766.8)
+    """
+    from scipy.optimize import brentq
+
+    valve, fluid, circuit = _unpack(scenario_or_model)
+    q = circuit.pump.value if pump_flow is None else float(pump_flow)
+    if not math.isfinite(q) or q < 0.0:
+        raise ValueError(f"pump flow must be finite and ≥ 0, got {q!r} m³/s")
+    s = _Direct(valve, fluid, circuit)
+    pt = s.pt
+    dp_crack = s.dp_balance(0.0)
+    q_crack = s.load_flow(dp_crack)  # the valve passes nothing at x = 0
+    if q <= q_crack:
+        # the load alone takes the flow at or below cracking; Q = 0 without a load: the cracking point
+        if s.load_area > 0.0:
+            dp = brentq(lambda d: s.load_flow(d) - q, 0.0, dp_crack) if q > 0.0 else 0.0
+        else:
+            dp = dp_crack
+        return OperatingPoint(0.0, pt + dp, 0.0, s.load_flow(dp), q, closed=True)
+    xmax = valve.max_lift
+    q_stop = s.total_flow(xmax)
+    if q < q_stop:
+        x = brentq(lambda xx: s.total_flow(xx) - q, 0.0, xmax, xtol=1e-15 * max(xmax, 1e-3), rtol=1e-15,
+                   maxiter=500)
+        dp = s.dp_balance(x)
+        return OperatingPoint(x, pt + dp, s.valve_flow(x, dp), s.load_flow(dp), q)
+    # held on the stop: pressure rises until valve (fully open) plus load pass Q
+    f = lambda d: s.valve_flow(xmax, d) + s.load_flow(d) - q  # noqa: E731
+    lo = s.dp_balance(xmax) if math.isfinite(s.dp_balance(xmax)) else 0.0
+    lo = min(lo, 1.0)
+    hi = max(2.0 * lo, 1.0)
+    while f(hi) < 0.0:
+        hi *= 2.0
+        if hi > 1e15:
+            raise ValueError("no pressure passes the flow through the fully open valve")
+    dp = brentq(f, lo, hi, xtol=1e-12 * hi, rtol=1e-15, maxiter=500)
+    return OperatingPoint(xmax, pt + dp, s.valve_flow(xmax, dp), s.load_flow(dp), q, stop_limited=True)
+
+
+def stop_flow(scenario_or_model) -> float:
+    """Pump flow [m³/s] at which the poppet reaches the stop (inf if it never does)."""
+    valve, fluid, circuit = _unpack(scenario_or_model)
+    return _Direct(valve, fluid, circuit).total_flow(valve.max_lift)
+
+
+@dataclass
+class StaticCharacteristic:
+    """The operating points over a range of pump flows (arrays, SI)."""
+
+    flow: np.ndarray
+    lift: np.ndarray
+    pressure: np.ndarray
+    valve_flow: np.ndarray
+    load_flow: np.ndarray
+    stop_limited: np.ndarray
+    closed: np.ndarray
+    points: list
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def __iter__(self):
+        return iter(self.points)
+
+    def __getitem__(self, i):
+        return self.points[i]
+
+
+def static_characteristic(scenario, flows) -> StaticCharacteristic:
+    """Operating points at each pump flow of ``flows`` [m³/s].
+
+    Iterating the result gives :class:`OperatingPoint` objects; its
+    attributes are arrays (``flow``, ``lift``, ``pressure``...).
+    """
+    pts = [operating_point(scenario, float(q)) for q in np.atleast_1d(np.asarray(flows, float))]
+    arr = lambda name: np.array([getattr(p, name) for p in pts])  # noqa: E731
+    return StaticCharacteristic(flow=arr("flow_m3_s"), lift=arr("lift_m"), pressure=arr("pressure_pa"),
+                                valve_flow=arr("valve_flow_m3_s"), load_flow=arr("load_flow_m3_s"),
+                                stop_limited=arr("stop_limited").astype(bool), closed=arr("closed").astype(bool),
+                                points=pts)
+
+
+def static_summary(scenario, rated_flow: float | None = None) -> dict:
+    """Cracking pressure, pressure at rated flow, override, flow at the stop (SI).
+
+    ``override_pa`` = p(rated) − p_crack; ``override_percent`` relative to
+    the cracking pressure above tank (its gauge value when p_t = 0).
+    """
+    valve, fluid, circuit = _unpack(scenario)
+    q = circuit.pump.value if rated_flow is None else float(rated_flow)
+    pt = circuit.tank_pressure
+    p_crack = _Direct(valve, fluid, circuit).dp_balance(0.0) + pt
+    op = operating_point(scenario, q)
+    q_stop = stop_flow(scenario)
+    override = op.pressure_pa - p_crack
+    return {
+        "cracking_pressure_pa": p_crack,
+        "rated_flow_m3_s": q,
+        "rated_pressure_pa": op.pressure_pa,
+        "rated_lift_m": op.lift_m,
+        "override_pa": override,
+        "override_percent": 100.0 * override / (p_crack - pt) if p_crack > pt else math.nan,
+        "stop_flow_m3_s": q_stop if math.isfinite(q_stop) else None,
+        "rated_stop_limited": op.stop_limited,
+        "rated_closed": op.closed,
+    }

@@ -1,0 +1,160 @@
+"""``reliefsim stability``: linear stability of the operating point."""
+
+from __future__ import annotations
+
+import math
+from typing import List, Optional
+
+
+def register(app) -> None:
+    import typer
+
+    @app.command("stability")
+    def stability_cmd(
+        scenario: str = typer.Argument(..., help="Scenario TOML file."),
+        flow: Optional[str] = typer.Option(None, "--flow", help="Pump flow of the operating point, with units "
+                                           "(default: the scenario's pump flow at t → ∞)."),
+        as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+        table_points: int = typer.Option(10, "--table-points", help="Rows of the c_crit(Q) table (0: none)."),
+        flow_max: Optional[str] = typer.Option(None, "--flow-max", help="Largest flow of the c_crit(Q) table "
+                                               "(default: 2 × the operating flow)."),
+        units: str = typer.Option("us", "--units", help="Units of the text report: us or si."),
+        sets: List[str] = typer.Option([], "--set", help="Override a scenario key, KEY=VALUE (repeatable)."),
+    ) -> None:
+        """Eigenvalues, damping ratio, verdict, critical damping and Hopf frequency; flow force on and off."""
+        import json
+
+        from .common import bad_option, check_units, load
+        from .static import _flow_option
+
+        u = check_units(units)
+        if table_points < 0:
+            bad_option("--table-points", table_points, "must not be negative")
+        q = None
+        if flow is not None:
+            q = _flow_option("--flow", flow)
+            if not q > 0.0:
+                bad_option("--flow", flow, "needs a flow greater than 0")
+        sc = load(scenario, sets)
+        if q is None and not sc.circuit.pump.value > 0.0:
+            bad_option("circuit.pump.flow", sc.values.get("circuit.pump.flow"),
+                       "the operating point needs a pump flow > 0; give --flow")
+        q_hi = _flow_option("--flow-max", flow_max) if flow_max is not None else None
+        if q_hi is not None and not q_hi > 0.0:
+            bad_option("--flow-max", flow_max, "needs a flow greater than 0")
+        from ..analysis.stability import generic_stability_report, stability_report
+
+        if sc.valve.type == "direct":
+            rep = stability_report(sc, q, table_points=table_points, flow_max=q_hi)
+        else:
+            try:
+                rep = generic_stability_report(sc, q)
+            except ValueError as exc:
+                from .common import err
+
+                err(f"{sc.label}: no free operating point to linearise at this flow ({exc})")
+                raise SystemExit(2)
+        if as_json:
+            print(json.dumps(jsonable(rep), indent=2, allow_nan=False))
+            return
+        print(format_report(sc, rep, u))
+
+
+def jsonable(obj):
+    """Plain JSON types (numpy scalars to float, non-finite to None)."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
+        return obj
+    try:
+        import numpy as np
+
+        if isinstance(obj, np.bool_):
+            return bool(obj)
+        if isinstance(obj, np.integer):
+            return int(obj)
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(obj, int):
+        return obj
+    x = float(obj)
+    return x if math.isfinite(x) else None
+
+
+def _fmt(x, fmt: str = ".4g", none: str = "—") -> str:
+    return none if x is None else format(x, fmt)
+
+
+def format_report(sc, rep: dict, units: str = "us") -> str:
+    """The text report of the ``stability`` command."""
+    from ..units import si_factor, unit_label
+
+    ts = "si_eng" if units == "si" else units
+    fp, lp = si_factor("pressure", ts), unit_label("pressure", ts)
+    fq, lq = si_factor("flow", ts), unit_label("flow", ts)
+    fx, lx = si_factor("length", ts), unit_label("length", ts)
+    fc_us = si_factor("damping", "us")
+    op = rep["operating_point"]
+    lines = [f"stability of {sc.name} at Q = {op['flow_m3_s'] * fq:.4g} {lq} "
+             f"(flow force {'on' if rep['flow_force'] else 'off'}, c = {rep['damping_n_s_m']:.4g} N·s/m)"]
+    state = "held on the stop" if op["stop_limited"] else ("closed" if op["closed"] else "free")
+    lines.append(f"  operating point     x = {op['lift_m'] * fx:.5g} {lx}, p = {op['pressure_pa'] * fp:.5g} {lp} ({state})")
+    if rep.get("note"):
+        lines.append(f"  note: {rep['note']}")
+    if op["stop_limited"]:
+        from ..analysis.stability import steady_model
+        from ..analysis.static import stop_flow
+
+        q_stop = stop_flow(steady_model(sc, op["flow_m3_s"]))
+        lines.append(f"  no operating point below the stop: the valve passes at most {q_stop * fq:.4g} {lq} "
+                     f"before it reaches the stop, less than {op['flow_m3_s'] * fq:.4g} {lq}")
+    lines.append("  eigenvalues [1/s]   " + ", ".join(f"{re:.6g}{im:+.6g}j" for re, im in rep["eigenvalues"]))
+    lines.append(f"  natural frequency   sqrt(k/m)/2π = {rep['natural_frequency_hz']:.5g} Hz")
+    if rep["damping_ratio"] is not None:
+        lines.append(f"  oscillatory pair    f = {rep['oscillation_frequency_hz']:.5g} Hz, "
+                     f"damping ratio ζ = {rep['damping_ratio']:.4g}")
+    g = rep["growth_rate_1_s"]
+    kind = "growth" if g > 0 else "decay"
+    lines.append(f"  leading {kind} rate  {g:.5g} 1/s, e-folding time {_fmt(rep['e_folding_time_s'] * 1e3 if rep['e_folding_time_s'] is not None else None)} ms")
+    lines.append(f"  verdict             {rep['verdict'].upper()}")
+    cc = rep["critical_damping_n_s_m"]
+    if cc is not None:
+        lines.append(f"  critical damping    c_crit = {cc:.5g} N·s/m = {cc * fc_us:.5g} lbf·s/in"
+                     + (f", Hopf frequency {rep['hopf_frequency_hz']:.5g} Hz" if rep["hopf_frequency_hz"] else ""))
+        if not rep["stable"] and cc > 0:
+            lines.append(f"  to stabilise        viscous damping above {cc:.4g} N·s/m ({cc * fc_us:.4g} lbf·s/in); "
+                         f"with a 50 % margin, {1.5 * cc:.4g} N·s/m ({1.5 * cc * fc_us:.4g} lbf·s/in)")
+        elif rep["stable"] and cc > 0:
+            lines.append(f"  margin              c / c_crit = {rep['damping_n_s_m'] / cc:.3g}")
+    elif rep.get("generic"):
+        lines.append("  critical damping    not computed for this valve type (see docs/stability.md)")
+    elif op["stop_limited"] or op["closed"]:
+        lines.append("  critical damping    not applicable (the poppet rests on a contact)")
+    else:
+        lines.append("  critical damping    none: no viscous damping stabilises this point")
+    if "flow_force_off" not in rep:
+        return "\n".join(lines)
+    lines.append("  flow force          off / on")
+    off, on = rep["flow_force_off"], rep["flow_force_on"]
+    rows = [("lift", lambda r: _fmt(r["operating_point"]["lift_m"] * fx, ".5g") + f" {lx}"),
+            ("pressure", lambda r: _fmt(r["operating_point"]["pressure_pa"] * fp, ".5g") + f" {lp}"),
+            ("leading Re λ", lambda r: _fmt(r["growth_rate_1_s"], ".5g") + " 1/s"),
+            ("damping ratio", lambda r: _fmt(r["damping_ratio"], ".4g")),
+            ("verdict", lambda r: r["verdict"]),
+            ("c_crit", lambda r: _fmt(r["critical_damping_n_s_m"], ".5g") + " N·s/m"),
+            ("Hopf frequency", lambda r: _fmt(r["hopf_frequency_hz"], ".5g") + " Hz")]
+    for name, f in rows:
+        lines.append(f"    {name:<16}{f(off):>22} {f(on):>22}")
+    table = rep.get("critical_damping_table") or []
+    if table:
+        lines.append(f"  c_crit(Q) [N·s/m] and Hopf frequency [Hz], flow force off | on")
+        lines.append(f"    {'Q [' + lq + ']':>12} {'c_crit off':>12} {'f_H off':>9} {'c_crit on':>12} {'f_H on':>9}")
+        for r in table:
+            def cell(tag):
+                if r[f"stop_limited_{tag}"]:
+                    return f"{'on stop':>12} {'':>9}"
+                return f"{_fmt(r[f'critical_damping_n_s_m_{tag}'], '.5g'):>12} {_fmt(r[f'hopf_frequency_hz_{tag}'], '.5g'):>9}"
+            lines.append(f"    {r['flow_m3_s'] * fq:12.4g} {cell('off')} {cell('on')}")
+    return "\n".join(lines)

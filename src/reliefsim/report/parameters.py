@@ -1,0 +1,92 @@
+"""Resolved scenario parameters shown in SI and US units.
+
+>>> fmt_value(0.0254, "length", "us")
+'1 in'
+>>> fmt_value(1e5, "pressure", "si")
+'100000 Pa'
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..units import UNIT_SYSTEMS, si_factor, unit_label
+
+_COMPLIANCE_SI = "m³/Pa"
+
+
+def fmt_value(x, dim: str, system: str, digits: int = 6) -> str:
+    """One SI value as text in ``system`` ("si" or "us"); dims without a US unit stay SI."""
+    if x is None:
+        return "—"
+    if dim == "compliance":
+        return f"{x:.{digits}g} {_COMPLIANCE_SI}"
+    if dim not in UNIT_SYSTEMS[system]:
+        return f"{x:.{digits}g}"
+    v = x * si_factor(dim, system)
+    label = unit_label(dim, system)
+    text = f"{v:.{digits}g}"
+    return f"{text} {label}" if label else text
+
+
+def _resolved(scenario) -> dict:
+    """Values the model uses that the user may have set indirectly (SI)."""
+    v = scenario.valve
+    out = {}
+    tank = scenario.circuit.tank_pressure
+    for key, attr in (("valve.spring_rate", "spring_rate"), ("valve.preload", "preload"),
+                      ("valve.pressure_area", "pressure_area")):
+        if hasattr(v, attr):
+            out[key] = getattr(v, attr)
+    if hasattr(v, "cracking_pressure") and callable(v.cracking_pressure):
+        out["valve.cracking_pressure"] = v.cracking_pressure(tank)
+    if hasattr(v, "preload") and getattr(v, "spring_rate", 0):
+        out["valve.spring_deflection"] = v.preload / v.spring_rate
+    out["circuit.initial_pressure"] = scenario.circuit.initial_pressure
+    return out
+
+
+def parameter_rows(scenario) -> list[tuple[str, str, str, str]]:
+    """``[(key, si_text, us_text, meaning)]`` for every schema key with a value.
+
+    Keys the user left unset but the model derives (spring rate from a
+    catalog spring, cracking pressure from the preload...) are shown with
+    their resolved value and "(derived)" after the meaning. Compliance has
+    no US output unit and is shown in SI in both columns.
+    """
+    from ..scenario.schema import PARAMS, REQUIRED
+
+    resolved = _resolved(scenario)
+    rows = []
+    for p in PARAMS:
+        value = scenario.values.get(p.key, None)
+        derived = False
+        if (value is None or value is REQUIRED or isinstance(value, str) and p.dim == "quantity_or_choice") \
+                and p.key in resolved:
+            value, derived = resolved[p.key], True
+            dim = p.item_dim if p.dim == "quantity_or_choice" else p.dim
+        else:
+            dim = p.item_dim if p.dim == "quantity_or_choice" else p.dim
+        if value is None or value is REQUIRED:
+            continue
+        if p.key.startswith("circuit.load.") and getattr(scenario.circuit, "load", None) is None:
+            continue  # defaults of a load orifice the circuit does not have
+        if p.dim in ("text", "choice"):
+            if value == "":
+                continue
+            si = us = str(value)
+        elif p.dim == "bool":
+            si = us = "true" if value else "false"
+        elif p.dim == "int":
+            si = us = str(value)
+        elif p.dim == "list":
+            si = ", ".join(fmt_value(x, p.item_dim, "si") for x in value)
+            us = ", ".join(fmt_value(x, p.item_dim, "us") for x in value)
+        elif isinstance(value, str):
+            si = us = value
+        elif isinstance(value, (int, float)) and math.isfinite(value):
+            si, us = fmt_value(value, dim, "si"), fmt_value(value, dim, "us")
+        else:
+            si = us = str(value)
+        rows.append((p.key, si, us, p.meaning + (" (derived)" if derived else "")))
+    return rows
