@@ -1,0 +1,155 @@
+"""Benchmark of the batch engine on the standard sweep (``make bench-sweep``).
+
+The standard sweep (``sweeps/standard.toml``) is 10,000 thesis-length (60 ms)
+transients, Sobol-sampled over spring rate, damping, volume, pump flow and
+max lift, stop restitution 0.7, rtol 1e-6, all else as thesis Run 1.
+
+Prints: the compile or cache-load time, the cached cold start (a fresh
+process that imports reliefsim and loads the cached kernel), transients per
+second (kernel only, and the whole sweep written to Parquet), peak memory,
+and the speed ratio and largest deviation against the reference solver on a
+50-run subsample.
+
+    python benchmarks/bench_sweep.py [--runs N] [--subsample 50] [--memory-runs 1000000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+STANDARD = ROOT / "sweeps" / "standard.toml"
+
+COLD = ("import time; t0 = time.perf_counter(); from reliefsim.solvers import batch; "
+        "batch.compile_kernel(); print(time.perf_counter() - t0)")
+
+MEMORY = """
+import resource, sys, time
+from reliefsim.sweep.runner import run_sweep
+t0 = time.perf_counter()
+o = run_sweep(sys.argv[1], sys.argv[2], progress=False, executor="process")
+print(o.runs, time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def machine() -> str:
+    model = platform.processor() or platform.machine()
+    try:
+        for line in subprocess.run(["lscpu"], capture_output=True, text=True, check=False).stdout.splitlines():
+            if line.startswith("Model name:"):
+                model = line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return f"{os.cpu_count()} cores, {model}, Python {platform.python_version()}"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sweep", default=str(STANDARD))
+    ap.add_argument("--subsample", type=int, default=50)
+    ap.add_argument("--repeat", type=int, default=3, help="kernel timings; the best is reported")
+    ap.add_argument("--memory-runs", type=int, default=0,
+                    help="also run a sweep of this many runs (e.g. 1000000) in a subprocess, for peak memory")
+    ap.add_argument("--memory-duration", default="60 ms",
+                    help="simulated time of the memory sweep's runs (memory does not depend on it)")
+    args = ap.parse_args(argv)
+
+    import numba
+
+    from reliefsim.errors import SolverFailure
+    from reliefsim.simulation import simulate
+    from reliefsim.solvers import batch
+    from reliefsim.sweep.plan import build_run, fast_rows
+    from reliefsim.sweep.runner import prepare, run_sweep
+
+    print(f"machine: {machine()}; numba {numba.__version__}, {numba.get_num_threads()} threads")
+    t0 = time.perf_counter()
+    compile_s = batch.compile_kernel()
+    print(f"kernel compile or cache load (this process): {compile_s:.2f} s")
+    cold = subprocess.run([sys.executable, "-c", COLD], capture_output=True, text=True, check=True)
+    t_cold = time.perf_counter()
+    subprocess.run([sys.executable, "-c", COLD], capture_output=True, text=True, check=True)
+    cold_wall = time.perf_counter() - t_cold
+    print(f"cached cold start (new process: import reliefsim + load the kernel): {float(cold.stdout):.2f} s "
+          f"in the process, {cold_wall:.2f} s with interpreter start-up")
+
+    spec, plan, inputs = prepare(args.sweep)
+    rows, bad = fast_rows(plan, inputs)
+    n = len(rows)
+    assert plan.fast and (bad == "").all()
+    best = best_cpu = np.inf
+    for _ in range(args.repeat):
+        t, c = time.perf_counter(), time.process_time()
+        stats, _ = batch.run_params(rows)
+        best = min(best, time.perf_counter() - t)
+        best_cpu = min(best_cpu, time.process_time() - c)
+    cols = batch.summarize(rows, stats)
+    rate = n / best
+    print(f"kernel: {n} transients in {best:.3f} s = {rate:,.0f} transients/s "
+          f"(mean {stats[:, 16].mean():.0f} steps/run); {n / best_cpu:,.0f} transients per CPU-second "
+          f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+    regimes = {r: int((cols['regime'] == r).sum()) for r in sorted(set(cols["regime"]))}
+    print(f"regimes: {regimes}; failed: {int((cols['status'] != 'ok').sum())}")
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        out = run_sweep(args.sweep, Path(tmp) / "o", progress=False, executor="process")
+        whole = time.perf_counter() - t
+    print(f"whole sweep in-process (sampling, kernel, Parquet): {out.runs} runs in {whole:.2f} s "
+          f"= {out.runs / whole:,.0f} runs/s")
+    print(f"peak memory of this process: {peak_mb():.0f} MB")
+
+    # reference solver on a subsample
+    idx = np.linspace(0, n - 1, args.subsample).round().astype(int)
+    dev_peak = dev_final = 0.0
+    mism = 0
+    t_ref = 0.0
+    for i in idx:
+        sc = build_run(plan, {k: inputs[k][i] for k in spec.keys})
+        t = time.perf_counter()
+        try:
+            s = simulate(sc).summary
+        except SolverFailure as exc:
+            s = exc.partial.summary
+        t_ref += time.perf_counter() - t
+        dev_peak = max(dev_peak, abs(cols["peak_pressure_pa"][i] / s["peak_pressure_pa"] - 1.0))
+        dev_final = max(dev_final, abs(cols["final_pressure_pa"][i] / s["final_pressure_pa"] - 1.0))
+        mism += int(cols["impacts"][i] != s["impacts"])
+    per_ref = t_ref / len(idx)
+    print(f"reference solver ({spec.sets.get('simulation.rtol', 'default')} rtol), {len(idx)} runs: "
+          f"{per_ref * 1e3:.1f} ms/run; speed ratio batch/reference = {per_ref * rate:,.0f}x")
+    print(f"largest deviation from the reference on the subsample: peak pressure {dev_peak:.2e}, "
+          f"final pressure {dev_final:.2e} (relative); impact counts differing: {mism} of {len(idx)}")
+
+    if args.memory_runs:
+        with tempfile.TemporaryDirectory() as tmp:
+            sweep = Path(tmp) / "big.toml"
+            text = Path(args.sweep).read_text().replace("samples = 10000", f"samples = {args.memory_runs}")
+            text = text.replace('scenario = "../', f'scenario = "{ROOT.as_posix()}/')
+            text = text.replace('"simulation.duration" = "60 ms"', f'"simulation.duration" = "{args.memory_duration}"')
+            sweep.write_text(text.replace("chunk_size = 2500", "chunk_size = 20000"))
+            r = subprocess.run([sys.executable, "-c", MEMORY, str(sweep), str(Path(tmp) / "o")],
+                               capture_output=True, text=True, check=True)
+            runs, secs, mb = r.stdout.split()
+            print(f"{int(runs):,} runs ({args.memory_duration} each) streamed to Parquet in {float(secs):.0f} s, "
+                  f"peak memory {float(mb):.0f} MB")
+    print(f"total benchmark time {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""Regime maps: the regime of every run of a sweep over two parameters.
+
+A grid sweep is drawn as coloured cells, a sampled one as coloured points.
+The linear Hopf boundary (where the scenario's damping equals the critical
+damping of :func:`reliefsim.analysis.stability.analyze`) is overlaid as a
+dashed contour where the stability analysis applies.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+REGIME_COLORS = {
+    "closed": "#6b6b6b", "steady": "#1a9850", "pinned": "#2c7bb6", "oscillating": "#fdae61",
+    "chatter": "#d7191c", "irregular": "#7b3294", "failed": "#000000",
+}
+REGIME_ORDER = tuple(REGIME_COLORS)
+
+
+def hopf_margin(plan, base_values: dict, xkey: str, ykey: str, xs, ys):
+    """damping − c_crit [N·s/m] on the grid xs × ys (NaN where the analysis does not apply).
+
+    The boundary is its zero contour: below it (negative) the operating point
+    is linearly unstable.
+    """
+    from ..analysis.stability import analyze
+    from ..sweep.plan import build_run
+
+    z = np.full((len(ys), len(xs)), np.nan)
+    for j, yv in enumerate(ys):
+        for i, xv in enumerate(xs):
+            values = dict(base_values)
+            values[xkey], values[ykey] = float(xv), float(yv)
+            try:
+                sc = build_run(plan, values)
+                r = analyze(sc)
+            except Exception:
+                continue
+            c_crit = r.critical_damping_n_s_m
+            if c_crit is not None and r.operating_point.free:
+                z[j, i] = sc.valve.damping - c_crit
+    return z
+
+
+def _is_grid(x, y) -> bool:
+    return len(np.unique(x)) * len(np.unique(y)) == len(x)
+
+
+def regime_map(x, y, regime, *, xlabel: str, ylabel: str, xfactor: float = 1.0, yfactor: float = 1.0,
+               boundary=None, title: str = ""):
+    """A matplotlib Figure of the regimes; ``x``, ``y`` in SI, shown divided by the factors.
+
+    ``boundary`` is ``(xs, ys, margin)`` from :func:`hopf_margin` (SI), or None.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    x = np.asarray(x, float) / xfactor
+    y = np.asarray(y, float) / yfactor
+    reg = np.asarray(regime, object)
+    codes = np.array([REGIME_ORDER.index(r) if r in REGIME_COLORS else REGIME_ORDER.index("failed") for r in reg])
+    fig, ax = plt.subplots(figsize=(7.0, 5.2), dpi=120)
+    cmap = ListedColormap([REGIME_COLORS[r] for r in REGIME_ORDER])
+    if _is_grid(x, y) and len(np.unique(x)) > 1 and len(np.unique(y)) > 1:
+        ux, uy = np.unique(x), np.unique(y)
+        grid = np.full((len(uy), len(ux)), np.nan)
+        grid[np.searchsorted(uy, y), np.searchsorted(ux, x)] = codes
+        ax.pcolormesh(_edges(ux), _edges(uy), grid, cmap=cmap, vmin=-0.5, vmax=len(REGIME_ORDER) - 0.5,
+                      shading="flat")
+    else:
+        ax.scatter(x, y, c=[REGIME_COLORS.get(r, "#000000") for r in reg], s=14, marker="s", linewidths=0)
+    handles = [Patch(color=REGIME_COLORS[r], label=r) for r in REGIME_ORDER if r in set(reg)]
+    if boundary is not None:
+        bx, by, z = boundary
+        if np.isfinite(z).any() and np.nanmin(z) < 0.0 < np.nanmax(z):
+            ax.contour(np.asarray(bx) / xfactor, np.asarray(by) / yfactor, z, levels=[0.0], colors="k",
+                       linestyles="--", linewidths=1.5)
+            handles.append(Line2D([], [], color="k", linestyle="--", label="linear Hopf boundary"))
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title or "Regime map")
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def _edges(u):
+    if len(u) == 1:
+        return np.array([u[0] - 0.5, u[0] + 0.5])
+    mid = 0.5 * (u[1:] + u[:-1])
+    return np.concatenate([[u[0] - (mid[0] - u[0])], mid, [u[-1] + (u[-1] - mid[-1])]])
+
+
+_ = math

@@ -1,0 +1,313 @@
+"""The compiled batch kernel: Dormand–Prince 5(4) with exact hybrid events.
+
+One call of :func:`run_batch` integrates every row of a parameter array (the
+layout of :mod:`.batch_physics`) in a numba ``prange``. Each run follows the
+event semantics of :mod:`reliefsim.solvers.hybrid` step for step:
+
+* the integrator restarts at every profile breakpoint and after every event;
+* after each accepted step the event functions of the current mode are
+  checked for sign changes between the step's end points, and roots are
+  located by Brent's method on the step's quartic dense output;
+* the earliest terminal root ends the step; the contact law is applied there
+  (impact v⁺ = −e·v⁻, sticking below ``stick_velocity``, then ``settle``);
+* pressure maxima are roots of dp/dt crossing zero downward.
+
+Step-size control is the standard one for an embedded pair (RMS norm of the
+error over atol + rtol·max(|y|, |y_new|), safety 0.9, factors 0.2…10, Hairer's
+initial step). The dense output is Shampine's quartic interpolant of the
+Dormand–Prince pair.
+
+Per run, the kernel writes one row of summary statistics (layout ``ST_*``)
+and, if asked, the event log. Nothing else is stored.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .batch_physics import (ATOL, DURATION, E_SEAT, E_STOP, F0, K_SPRING, LD_CODE, LD_DUR, LD_ON, LD_T0, M,
+                            MAX_IMPACTS, MAX_STEP, P_0, PU_CODE, PU_DUR, PU_T0, RTOL, V_STICK, WINDOW, XMAX,
+                            FREE, SEAT, STOP, derivs, net_force, pressure_rate, state_scales)
+
+# ------------------------------------------------------------ statistics row
+(ST_STATUS, ST_FAIL_T, ST_PEAK_P, ST_PEAK_T, ST_Y, _Y1, _Y2, _Y3, _Y4, _Y5, ST_MODE, ST_IMPACTS, ST_SEAT_IMP,
+ ST_STOP_IMP, ST_LIFTOFF_T, ST_FIRST_IMP_T, ST_STEPS, ST_NRHS, ST_NLOG,
+ W_T, W_TEND, W_XMIN, W_XMAX, W_PMIN, W_PMAX, W_NPTS, W_MODE, W_EVENTS,
+ W_N_SEAT, W_SEAT_FIRST, W_SEAT_LAST, W_SEAT_MEAN, W_SEAT_M2,
+ W_N_STOP, W_STOP_FIRST, W_STOP_LAST, W_STOP_MEAN, W_STOP_M2,
+ W_NMAX, W_TMAX_FIRST, W_TMAX_LAST) = range(41)
+N_ST = 41
+# per contact, from W_N_SEAT / W_N_STOP: count, first, last, mean interval, Welford M2
+
+OK, FAIL_IMPACTS, FAIL_STEP, FAIL_NONFINITE = 0, 1, 2, 3
+# event-log kinds (the order of reliefsim.solvers.events.EVENT_KINDS)
+EV_LIFT_OFF, EV_SEAT_IMPACT, EV_STOP_IMPACT, EV_STICK, EV_RELEASE = 0, 1, 2, 3, 4
+N_LOG = 6   # t, kind, velocity before, velocity after, lift, pressure
+
+# ------------------------------------------------------------ Dormand–Prince 5(4)
+A21 = 1 / 5
+A31, A32 = 3 / 40, 9 / 40
+A41, A42, A43 = 44 / 45, -56 / 15, 32 / 9
+A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
+A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
+B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
+# b − b̂ (5th minus embedded 4th order weights)
+E1, E3, E4, E5, E6, E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
+# Shampine's quartic dense output: y(t + θh) = y + h Σ_s k_s Σ_j DP[s, j] θ^(j+1)
+DENSE = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+N_PROBES = 32
+EPS = 2.220446049250313e-16
+
+
+@njit(cache=True, error_model="numpy")
+def _rms(err, sc):
+    s = 0.0
+    for i in range(6):
+        r = err[i] / sc[i]
+        s += r * r
+    return math.sqrt(s / 6.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _initial_step(pr, t, y, k, mode, atol, rtol, t_bound, max_step, y1):
+    """Hairer, Nørsett & Wanner's starting step for a 5(4) pair (f0 in k[0]; uses k[1])."""
+    span = t_bound - t
+    if span <= 0.0:
+        return 0.0
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(6):
+        sc = atol[i] + abs(y[i]) * rtol
+        d0 += (y[i] / sc) ** 2
+        d1 += (k[0, i] / sc) ** 2
+    d0 = math.sqrt(d0 / 6.0)
+    d1 = math.sqrt(d1 / 6.0)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    for i in range(6):
+        y1[i] = y[i] + h0 * k[0, i]
+    derivs(pr, t + h0, y1, mode, k, 1)
+    d2 = 0.0
+    for i in range(6):
+        sc = atol[i] + abs(y[i]) * rtol
+        d2 += ((k[1, i] - k[0, i]) / sc) ** 2
+    d2 = math.sqrt(d2 / 6.0) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** 0.2
+    return min(100.0 * h0, h1, span, max_step)
+
+
+@njit(cache=True, error_model="numpy")
+def _dp_step(pr, t, y, h, mode, k, yt, yn):
+    """One Dormand–Prince step from (t, y) with k[0] = f(t, y); fills k[1..6], yn.
+
+    The volumes (components 3–5) do not feed back into the derivatives, so
+    the intermediate stages only advance x, v and p.
+    """
+    for i in range(3):
+        yt[i] = y[i] + h * (A21 * k[0, i])
+    derivs(pr, t + h / 5.0, yt, mode, k, 1)
+    for i in range(3):
+        yt[i] = y[i] + h * (A31 * k[0, i] + A32 * k[1, i])
+    derivs(pr, t + 0.3 * h, yt, mode, k, 2)
+    for i in range(3):
+        yt[i] = y[i] + h * (A41 * k[0, i] + A42 * k[1, i] + A43 * k[2, i])
+    derivs(pr, t + 0.8 * h, yt, mode, k, 3)
+    for i in range(3):
+        yt[i] = y[i] + h * (A51 * k[0, i] + A52 * k[1, i] + A53 * k[2, i] + A54 * k[3, i])
+    derivs(pr, t + h * 8.0 / 9.0, yt, mode, k, 4)
+    for i in range(3):
+        yt[i] = y[i] + h * (A61 * k[0, i] + A62 * k[1, i] + A63 * k[2, i] + A64 * k[3, i] + A65 * k[4, i])
+    derivs(pr, t + h, yt, mode, k, 5)
+    for i in range(6):
+        yn[i] = y[i] + h * (B1 * k[0, i] + B3 * k[2, i] + B4 * k[3, i] + B5 * k[4, i] + B6 * k[5, i])
+    derivs(pr, t + h, yn, mode, k, 6)
+
+
+@njit(cache=True, error_model="numpy")
+def _dense_coeffs(k, q):
+    for i in range(6):
+        for j in range(4):
+            s = 0.0
+            for st in range(7):
+                s += k[st, i] * DENSE[st, j]
+            q[i, j] = s
+
+
+@njit("f8(f8[::1], f8, f8[:, ::1], f8, i8)", cache=True, error_model="numpy")
+def _dense(y, h, q, theta, i):
+    return y[i] + h * theta * (q[i, 0] + theta * (q[i, 1] + theta * (q[i, 2] + theta * q[i, 3])))
+
+
+@njit(cache=True, error_model="numpy")
+def _dense_all(y, h, q, theta, out):
+    for i in range(6):
+        out[i] = _dense(y, h, q, theta, i)
+
+
+# event functions by code: 0 seat (x), 1 stop (x − x_max), 2 lift-off (F), 3 release (−F), 4 dp/dt, 5 v
+@njit("f8(i8, f8[::1], f8, f8, f8, f8, i8)", cache=True, error_model="numpy")
+def _g(code, pr, tt, x, v, p, mode):
+    if code == 0:
+        return x
+    if code == 1:
+        return x - pr[XMAX]
+    if code == 2:
+        return net_force(pr, x, v, p)
+    if code == 3:
+        return -net_force(pr, x, v, p)
+    if code == 4:
+        return pressure_rate(pr, tt, x, v, p, mode)
+    return v
+
+
+@njit("f8(i8, f8, f8[::1], f8, f8, f8[::1], f8[:, ::1], f8, i8)", cache=True, error_model="numpy")
+def _g_dense(code, sgn, pr, t0, h, y, q, tt, mode):
+    th = (tt - t0) / h
+    return sgn * _g(code, pr, tt, _dense(y, h, q, th, 0), _dense(y, h, q, th, 1), _dense(y, h, q, th, 2), mode)
+
+
+@njit("f8(i8, f8, f8[::1], f8, f8, f8[::1], f8[:, ::1], i8, f8, f8, f8, f8)", cache=True, error_model="numpy")
+def _brent(code, sgn, pr, t0, h, y, q, mode, a, b, fa, fb):
+    """Root of sgn·g on the dense output in [a, b], fa < 0 ≤ fb (Brent's zeroin)."""
+    xtol = 1e-15 * max(abs(b), 1e-3)
+    c, fc = a, fa
+    d = b - a
+    e = d
+    for _ in range(200):
+        if (fb > 0.0 and fc > 0.0) or (fb < 0.0 and fc < 0.0):
+            c, fc = a, fa
+            d = b - a
+            e = d
+        if abs(fc) < abs(fb):
+            a, fa = b, fb
+            b, fb = c, fc
+            c, fc = a, fa
+        tol = 2.0 * EPS * abs(b) + 0.5 * xtol
+        mid = 0.5 * (c - b)
+        if abs(mid) <= tol or fb == 0.0:
+            return b
+        if abs(e) >= tol and abs(fa) > abs(fb):
+            s = fb / fa
+            if a == c:
+                pp = 2.0 * mid * s
+                qq = 1.0 - s
+            else:
+                qa = fa / fc
+                r = fb / fc
+                pp = s * (2.0 * mid * qa * (qa - r) - (b - a) * (r - 1.0))
+                qq = (qa - 1.0) * (r - 1.0) * (s - 1.0)
+            if pp > 0.0:
+                qq = -qq
+            else:
+                pp = -pp
+            if 2.0 * pp < min(3.0 * mid * qq - abs(tol * qq), abs(e * qq)):
+                e = d
+                d = pp / qq
+            else:
+                d = mid
+                e = mid
+        else:
+            d = mid
+            e = mid
+        a, fa = b, fb
+        if abs(d) > tol:
+            b += d
+        elif mid > 0.0:
+            b += tol
+        else:
+            b -= tol
+        fb = _g_dense(code, sgn, pr, t0, h, y, q, b, mode)
+    return b
+
+
+@njit("f8(i8, f8, f8[::1], f8, f8, f8[::1], f8[:, ::1], i8, f8, f8)", cache=True, error_model="numpy")
+def _root(code, sgn, pr, t0, h, y, q, mode, lo, hi):
+    fhi = _g_dense(code, sgn, pr, t0, h, y, q, hi, mode)
+    if fhi == 0.0:
+        return hi
+    flo = _g_dense(code, sgn, pr, t0, h, y, q, lo, mode)
+    if not (flo < 0.0 < fhi):      # rounding of the interpolant at the ends
+        return hi if fhi <= 0.0 or flo >= 0.0 else lo
+    return _brent(code, sgn, pr, t0, h, y, q, mode, lo, hi, flo, fhi)
+
+
+@njit("void(f8[::1], f8[:, ::1], f8, i8, f8, f8, f8, f8)", cache=True, error_model="numpy")
+def _log(st, log, t, kind, vb, va, x, p):
+    n = int(st[ST_NLOG])
+    if n < log.shape[0]:
+        log[n, 0] = t
+        log[n, 1] = kind
+        log[n, 2] = vb
+        log[n, 3] = va
+        log[n, 4] = x
+        log[n, 5] = p
+    st[ST_NLOG] = n + 1
+    if t >= st[W_T]:
+        st[W_EVENTS] += 1
+
+
+@njit("void(f8[::1], f8, f8, f8, i8)", cache=True, error_model="numpy")
+def _wpoint(st, t, x, p, mode):
+    """Add a sample to the statistics of the final window (docs/regimes.md)."""
+    if t < st[W_T]:
+        return
+    if st[W_NPTS] == 0.0:
+        st[W_XMIN] = x
+        st[W_XMAX] = x
+        st[W_PMIN] = p
+        st[W_PMAX] = p
+        st[W_MODE] = mode
+    else:
+        st[W_XMIN] = min(st[W_XMIN], x)
+        st[W_XMAX] = max(st[W_XMAX], x)
+        st[W_PMIN] = min(st[W_PMIN], p)
+        st[W_PMAX] = max(st[W_PMAX], p)
+        if st[W_MODE] != mode:
+            st[W_MODE] = 3.0    # not the same mode at every sample
+    st[W_TEND] = max(st[W_TEND], t)
+    st[W_NPTS] += 1.0
+
+
+@njit("void(f8[::1], f8, i8)", cache=True, error_model="numpy")
+def _wimpact(st, t, base):
+    """An impact at a contact (base W_N_SEAT or W_N_STOP): Welford over its intervals."""
+    if t < st[W_T]:
+        return
+    n = st[base]
+    if n >= 1.0:
+        d = t - st[base + 2]
+        delta = d - st[base + 3]
+        st[base + 3] += delta / n          # n intervals after this one
+        st[base + 4] += delta * (d - st[base + 3])
+    else:
+        st[base + 1] = t
+    st[base] = n + 1.0
+    st[base + 2] = t
+
+
+@njit("i8(f8[::1], f8[::1], f8[:, ::1], f8, f8[::1], i8)", cache=True, error_model="numpy")
+def _settle(pr, st, log, t, y, mode):
+    if mode == SEAT and net_force(pr, y[0], y[1], y[2]) > 0.0:
+        if math.isnan(st[ST_LIFTOFF_T]):
+            st[ST_LIFTOFF_T] = t
+        _log(st, log, t, EV_LIFT_OFF, 0.0, 0.0, y[0], y[2])
+        return FREE
+    if mode == STOP and net_force(pr, y[0], y[1], y[2]) < 0.0:
+        _log(st, log, t, EV_RELEASE, 0.0, 0.0, y[0], y[2])
+        return FREE
+    return mode

@@ -1,0 +1,177 @@
+"""Compiled scalar physics of the direct valve for the batch engine.
+
+Every run of a batch is one float64 row of a 2-D parameter array; the column
+layout is given by the constants below (``N_PAR`` columns). The functions here
+are the formulas of :mod:`reliefsim.valves.direct`, :mod:`reliefsim.circuit`
+and :mod:`reliefsim.physics`, written once more over such a row, in the same
+order of operations, so that the compiled kernel and the reference solver
+integrate the same vector field.
+
+numba is imported here, so import this module only when a batch is run.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import batch_cache
+
+batch_cache.check()
+
+from numba import njit  # noqa: E402
+
+# ------------------------------------------------------------ parameter row
+(M, K_SPRING, F0, AP, CD, C2, C1, XMAX, E_SEAT, E_STOP, DAMP, FF, JET, CV, V_STICK, P_LAM, DISP,
+ RHO, VOL, BETA, P_T, P_0,
+ PU_CODE, PU_VAL, PU_INI, PU_T0, PU_DUR, PU_TAU, PU_PEAK,
+ LD_ON, LD_CD, LD_CODE, LD_VAL, LD_INI, LD_T0, LD_DUR, LD_TAU, LD_PEAK,
+ DURATION, RTOL, ATOL, MAX_STEP, MAX_IMPACTS, WINDOW) = range(44)
+N_PAR = 44
+# derived entries, filled by prepare_row() in the kernel's working copy of a row
+# T_LEFT: the forcing is evaluated at min(t, T_LEFT), the left limit of the current
+# segment's end (as the reference solver does), so that an integrator stage at a
+# breakpoint does not see the next piece of a profile
+SQRT_2_RHO, CAPACITANCE, T_LEFT = 44, 45, 46
+N_WORK = 47
+
+PARAM_NAMES = (
+    "mass", "spring_rate", "preload", "pressure_area", "discharge_coefficient", "area_c2", "area_c1",
+    "max_lift", "seat_restitution", "stop_restitution", "damping", "flow_force", "jet_angle",
+    "velocity_coefficient", "stick_velocity", "laminar_pressure", "displacement_flow",
+    "density", "volume", "bulk_modulus", "tank_pressure", "initial_pressure",
+    "pump_code", "pump_value", "pump_initial", "pump_start", "pump_duration", "pump_tau", "pump_peak",
+    "load_on", "load_cd", "load_code", "load_value", "load_initial", "load_start", "load_duration",
+    "load_tau", "load_peak",
+    "duration", "rtol", "atol", "max_step", "max_impacts", "window",
+)
+assert len(PARAM_NAMES) == N_PAR
+
+FREE, SEAT, STOP = 0, 1, 2
+
+
+@njit(cache=True, error_model="numpy")
+def profile(code, value, initial, start, duration, tau, peak, t):
+    """:class:`reliefsim.circuit.Profile` by its integer code."""
+    if code == 0.0:
+        return value
+    if t < start:
+        return initial
+    if code == 1.0:
+        return value
+    if code == 2.0:
+        if duration <= 0.0:
+            return value
+        s = (t - start) / duration
+        if s >= 1.0:
+            return value
+        return initial + (value - initial) * s
+    return value + (peak - value) * math.exp(-(t - start) / tau)
+
+
+@njit(cache=True, error_model="numpy")
+def pump_flow(pr, t):
+    t = min(t, pr[T_LEFT])
+    return profile(pr[PU_CODE], pr[PU_VAL], pr[PU_INI], pr[PU_T0], pr[PU_DUR], pr[PU_TAU], pr[PU_PEAK], t)
+
+
+@njit(cache=True)
+def prepare_row(pr, out):
+    """Copy a parameter row into a working row and add its derived entries."""
+    for i in range(N_PAR):
+        out[i] = pr[i]
+    out[SQRT_2_RHO] = math.sqrt(2.0 / pr[RHO])
+    out[CAPACITANCE] = pr[VOL] / pr[BETA]
+    out[T_LEFT] = math.inf
+
+
+@njit(cache=True, error_model="numpy")
+def orifice(cd, area, dp, sqrt_2_rho, p_lam):
+    """:func:`reliefsim.physics.orifice.orifice_flow`, with sqrt(2/ρ) given."""
+    k = cd * area * sqrt_2_rho
+    if p_lam > 0.0 and abs(dp) < p_lam:
+        u = dp / p_lam
+        return k * math.sqrt(p_lam) * (5.0 * u - u * u * u) * 0.25
+    if dp >= 0.0:
+        return k * math.sqrt(dp)
+    return -k * math.sqrt(-dp)
+
+
+@njit(cache=True, error_model="numpy")
+def flow_area(pr, x):
+    if x <= 0.0:
+        return 0.0
+    return (pr[C2] * x + pr[C1]) * x
+
+
+@njit(cache=True, error_model="numpy")
+def valve_flow(pr, x, p):
+    return orifice(pr[CD], flow_area(pr, x), p - pr[P_T], pr[SQRT_2_RHO], pr[P_LAM])
+
+
+@njit(cache=True, error_model="numpy")
+def load_flow(pr, t, p):
+    if pr[LD_ON] == 0.0:
+        return 0.0
+    t = min(t, pr[T_LEFT])
+    a = profile(pr[LD_CODE], pr[LD_VAL], pr[LD_INI], pr[LD_T0], pr[LD_DUR], pr[LD_TAU], pr[LD_PEAK], t)
+    return orifice(pr[LD_CD], a, p - pr[P_T], pr[SQRT_2_RHO], pr[P_LAM])
+
+
+@njit(cache=True, error_model="numpy")
+def net_force(pr, x, v, p):
+    """Force on the poppet without contact reactions [N], + opens."""
+    dp = p - pr[P_T]
+    f = dp * pr[AP] - pr[F0] - pr[K_SPRING] * x - pr[DAMP] * v
+    if pr[FF] != 0.0:
+        a = flow_area(pr, x)
+        if dp > 0.0 and a > 0.0:
+            f -= 2.0 * pr[CD] * pr[CV] * a * dp * math.cos(pr[JET])
+    return f
+
+
+@njit("void(f8[::1], f8, f8[::1], i8, f8[:, ::1], i8)", cache=True, error_model="numpy")
+def derivs(pr, t, y, mode, out, r):
+    """dy/dt of y = [x, v, p, pumped, valve, load volumes] in contact ``mode``, into ``out[r]``."""
+    x = y[0]
+    v = y[1]
+    p = y[2]
+    q_pump = pump_flow(pr, t)
+    q_valve = valve_flow(pr, x, p)
+    q_load = load_flow(pr, t, p)
+    if mode == FREE:
+        acc = net_force(pr, x, v, p) / pr[M]
+    else:
+        v = 0.0
+        acc = 0.0
+    q_net = q_pump - q_valve - q_load
+    if pr[DISP] != 0.0:
+        q_net -= pr[AP] * v
+    out[r, 0] = v
+    out[r, 1] = acc
+    out[r, 2] = q_net / pr[CAPACITANCE]
+    out[r, 3] = q_pump
+    out[r, 4] = q_valve
+    out[r, 5] = q_load
+
+
+@njit(cache=True, error_model="numpy")
+def pressure_rate(pr, t, x, v, p, mode):
+    q = pump_flow(pr, t) - valve_flow(pr, x, p) - load_flow(pr, t, p)
+    if pr[DISP] != 0.0 and mode == FREE:
+        q -= pr[AP] * v
+    return q / pr[CAPACITANCE]
+
+
+@njit(cache=True, error_model="numpy")
+def state_scales(pr, out):
+    """:meth:`DirectValveModel.state_scales`."""
+    p_ref = max(pr[P_T] + pr[F0] / pr[AP], abs(pr[P_0]), 1e5)
+    v_ref = pr[XMAX] * math.sqrt(pr[K_SPRING] / pr[M])
+    q_ref = max(abs(pr[PU_VAL]), abs(pr[PU_INI]), abs(pr[PU_PEAK]), 1e-6)
+    vol = q_ref * 1e-3
+    out[0] = pr[XMAX]
+    out[1] = v_ref
+    out[2] = p_ref
+    out[3] = vol
+    out[4] = vol
+    out[5] = vol

@@ -1,0 +1,171 @@
+"""The batch kernel against the event-exact reference solver.
+
+240 random parameter sets in four families (heavily damped, pinned on the
+stop, undamped chatter, and a mix that switches on the optional physics:
+flow force, laminar blend, displacement flow, conical and linear flow areas,
+a load orifice, ramp / step / step-decay pump profiles). Both engines run at
+rtol 1e-8. The reference classifies each run; runs it calls ``irregular`` are
+excluded from the impact-count and event-time comparisons (their impact
+sequences are sensitive to round-off), and their number is reported.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reliefsim.scenario.loader import load_scenario
+from reliefsim.simulation import simulate
+from reliefsim.errors import SolverFailure
+
+pytest.importorskip("numba")
+
+ROOT = Path(__file__).resolve().parents[2]
+RUN1 = ROOT / "scenarios" / "thesis-run1.toml"
+N_PER_FAMILY = 60
+PRESSURE_RTOL = 1e-5
+EVENT_ATOL = 1e-7
+
+
+def _family_overrides(family: str, rng: np.random.Generator) -> dict:
+    u = rng.uniform
+    o = {
+        "valve.spring": "",
+        "valve.spring_rate": f"{u(500, 2000):.6g} lbf/in",
+        "circuit.volume": f"{u(50, 1000):.6g} in^3",
+        "circuit.pump.flow": f"{u(5, 30):.6g} gpm",
+        "simulation.duration": "40 ms",
+        "simulation.rtol": 1e-8,
+    }
+    if family == "damped":
+        o["valve.damping"] = f"{u(0.3, 1.5):.6g} lbf*s/in"
+        o["valve.max_lift"] = f"{u(0.05, 0.24):.6g} in"
+    elif family == "pinned":
+        o["valve.max_lift"] = f"{u(0.005, 0.025):.6g} in"
+        o["circuit.pump.flow"] = f"{u(20, 30):.6g} gpm"
+        o["valve.damping"] = f"{u(0.0, 0.05):.6g} lbf*s/in"
+    elif family == "chatter":
+        o["valve.damping"] = "0 lbf*s/in"
+        o["valve.max_lift"] = f"{u(0.05, 0.24):.6g} in"
+        o["valve.seat_restitution"] = float(u(0.2, 0.7))
+    else:  # optional physics
+        o["valve.damping"] = f"{u(0.0, 0.5):.6g} lbf*s/in"
+        o["valve.max_lift"] = f"{u(0.01, 0.2):.6g} in"
+        o["valve.flow_force.enabled"] = bool(rng.integers(2))
+        o["valve.displacement_flow"] = bool(rng.integers(2))
+        if rng.integers(2):
+            o["valve.laminar_pressure"] = f"{u(1, 50):.6g} psi"
+        area = rng.integers(3)
+        if area == 1:
+            o["valve.flow_area.model"] = "conical"
+            o["valve.flow_area.cone_angle"] = f"{u(20, 60):.6g} deg"
+            o["valve.flow_area.seat_diameter"] = "0.531 in"
+        elif area == 2:
+            o["valve.flow_area.model"] = "linear"
+            o["valve.flow_area.width"] = f"{u(0.5, 1.5):.6g} in"
+        pump = rng.integers(4)
+        if pump == 1:
+            o.update({"circuit.pump.profile": "ramp", "circuit.pump.ramp_time": f"{u(2, 20):.6g} ms",
+                      "circuit.pump.start_time": f"{u(0, 5):.6g} ms"})
+        elif pump == 2:
+            o.update({"circuit.pump.profile": "step", "circuit.pump.start_time": f"{u(1, 10):.6g} ms",
+                      "circuit.pump.initial_flow": f"{u(0, 5):.6g} gpm"})
+        elif pump == 3:
+            o.update({"circuit.pump.profile": "step_decay", "circuit.pump.start_time": "2 ms",
+                      "circuit.pump.peak_flow": f"{u(25, 40):.6g} gpm",
+                      "circuit.pump.time_constant": f"{u(2, 10):.6g} ms"})
+        if rng.integers(2):
+            o.update({"circuit.load.area": f"{u(0.001, 0.02):.6g} in^2",
+                      "circuit.load.profile": ["constant", "step", "ramp"][int(rng.integers(3))],
+                      "circuit.load.start_time": f"{u(5, 20):.6g} ms",
+                      "circuit.load.ramp_time": f"{u(1, 10):.6g} ms",
+                      "circuit.load.initial_area": f"{u(0, 0.005):.6g} in^2"})
+    return o
+
+
+FAMILIES = ("damped", "pinned", "chatter", "mixed")
+
+
+@pytest.fixture(scope="module")
+def comparison():
+    from reliefsim.solvers import batch
+
+    rng = np.random.default_rng(20261212)
+    base = tomllib.loads(RUN1.read_text())
+    cases = []
+    for fam in FAMILIES:
+        for _ in range(N_PER_FAMILY):
+            over = _family_overrides(fam, rng)
+            doc = copy.deepcopy(base)
+            if "valve.flow_area.model" in over:
+                doc["valve"]["flow_area"] = {}
+            cases.append((fam, load_scenario(doc, over)))
+    scenarios = [sc for _, sc in cases]
+    fast = batch.simulate_many(scenarios, events=2000)
+    ref = []
+    for sc in scenarios:
+        try:
+            ref.append(simulate(sc))
+        except SolverFailure as exc:  # pragma: no cover - not expected over these ranges
+            ref.append(exc.partial)
+    return cases, fast, ref
+
+
+def _rel(a, b):
+    return abs(a - b) / max(abs(b), 1.0)
+
+
+def test_all_sets_ran_in_the_kernel_and_span_the_regimes(comparison):
+    cases, fast, ref = comparison
+    assert len(cases) >= 200
+    assert all(f["engine"] == "batch" and f["status"] == "ok" for f in fast)
+    regimes = {r.summary["regime"] for r in ref}
+    print("\nreference regimes:", dict(Counter(r.summary["regime"] for r in ref)))
+    assert {"chatter", "pinned"} <= regimes
+    assert regimes & {"steady", "oscillating", "closed"}
+
+
+def test_peak_and_final_pressure_agree(comparison):
+    cases, fast, ref = comparison
+    dev_peak = [_rel(f["peak_pressure_pa"], r.summary["peak_pressure_pa"]) for f, r in zip(fast, ref)]
+    dev_final = [_rel(f["final_pressure_pa"], r.summary["final_pressure_pa"])
+                 for f, r in zip(fast, ref) if r.summary["regime"] != "irregular"]
+    print(f"\nmax relative deviation: peak {max(dev_peak):.3g}, final {max(dev_final):.3g}")
+    assert max(dev_peak) <= PRESSURE_RTOL
+    assert max(dev_final) <= PRESSURE_RTOL
+
+
+def test_impact_counts_and_event_times_agree(comparison):
+    cases, fast, ref = comparison
+    excluded = mismatched = 0
+    worst = 0.0
+    for (fam, sc), f, r in zip(cases, fast, ref):
+        if r.summary["regime"] == "irregular":
+            excluded += 1
+            continue
+        if f["impacts"] != r.summary["impacts"]:
+            mismatched += 1
+            continue
+        te = np.array([e.time for e in r.events])
+        tb = np.array([e["time"] for e in f["events"]])
+        assert [e.kind for e in r.events] == [e["kind"] for e in f["events"]], sc.given
+        if te.size:
+            worst = max(worst, float(np.max(np.abs(te - tb))))
+    print(f"\nirregular (excluded): {excluded} of {len(cases)}; impact-count mismatches: {mismatched}; "
+          f"max event-time deviation {worst:.3g} s")
+    assert mismatched == 0
+    assert excluded <= len(cases) // 4
+    assert worst <= EVENT_ATOL
+
+
+def test_regimes_agree_where_not_borderline(comparison):
+    cases, fast, ref = comparison
+    differ = [(r.summary["regime"], f["regime"]) for f, r in zip(fast, ref)
+              if r.summary["regime"] != "irregular" and f["regime"] != r.summary["regime"]]
+    print(f"\nregime differences (irregular excluded): {len(differ)} {differ}")
+    assert len(differ) <= len(cases) // 50, differ
