@@ -167,3 +167,17 @@ def test_real_process_exit_code_and_no_traceback(tmp_path, run1_doc):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip() == f"reliefsim: error: {path}: valve.spring_rate = '1030 lbf': needs force/length, got force"
+
+
+def test_step_cap_reports_a_collapsing_step(tmp_path, scenarios_dir, capsys):
+    """A pilot valve at rest without the laminar blend: √Δp at Δp → 0 collapses the step."""
+    out = tmp_path / "o"
+    code = main(["run", str(scenarios_dir / "pilot-3000psi.toml"), "--set", 'valve.laminar_pressure="0 psi"',
+                 "--set", 'circuit.pump.profile="step"', "--set", 'circuit.pump.initial_flow="30 gpm"',
+                 "--set", 'circuit.pump.flow="0 gpm"', "--set", 'circuit.pump.start_time="60 ms"',
+                 "--set", 'simulation.duration="120 ms"', "--set", "simulation.max_steps=6000",
+                 "-o", str(out), "--no-plot", "--no-table"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert "more than 6000 steps" in err and "laminar_pressure" in err
+    assert json.loads((out / "summary.json").read_text())["complete"] is False

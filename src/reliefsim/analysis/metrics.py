@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from ..valves.base import FREE, SLIP_DOWN, SLIP_UP
 from .regimes import classify
 
 
@@ -37,8 +40,13 @@ def summarize(sc, model, raw, result) -> dict:
         "rhs_evaluations": int(raw.n_rhs),
         "wall_time_s": float(raw.wall_time),
     }
+    if hasattr(model, "mass_balance_errors"):
+        for name, err in model.mass_balance_errors(raw.y_initial, y1).items():
+            out[f"mass_balance_error_{name}"] = float(err)
     if len(s["time"]) >= 2:
-        reg = classify(s["time"], s["lift"], s["pressure"], s["mode"], [e.time for e in ev_main],
+        # sliding with friction counts as free motion; stuck mid-stroke is neither seat nor stop
+        mode = np.where((s["mode"] == SLIP_UP) | (s["mode"] == SLIP_DOWN), FREE, s["mode"])
+        reg = classify(s["time"], s["lift"], s["pressure"], mode, [e.time for e in ev_main],
                        [e.kind for e in ev_main], main.max_lift, velocity=s["velocity"])
         out.update(reg)
     else:

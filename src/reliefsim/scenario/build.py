@@ -186,7 +186,7 @@ def build_options(values, flat, origin) -> SolverOptions:
     o = SolverOptions(duration=values["simulation.duration"], output_step=values["simulation.output_step"],
                       method=values["simulation.method"], rtol=values["simulation.rtol"],
                       atol=values["simulation.atol"], max_step=values["simulation.max_step"],
-                      max_impacts=values["simulation.max_impacts"])
+                      max_impacts=values["simulation.max_impacts"], max_steps=values["simulation.max_steps"])
     if o.output_step > o.duration:
         raise InputError("simulation.output_step", flat.get("simulation.output_step", "1 ms"),
                          "must not exceed simulation.duration", src_of(origin, "simulation.output_step"))

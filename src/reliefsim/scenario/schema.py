@@ -83,6 +83,24 @@ PARAMS: tuple[Param, ...] = (
           "(0: eq. 34 exactly)", "reliefsim option", ">=0"),
     Param("valve.displacement_flow", "bool", False, "Include the poppet's displacement flow A_p·ẋ in the line "
           "volume's balance", f"neglected in the {T}"),
+    Param("valve.friction_static", "force", "0 N", "Coulomb friction at breakaway (o-ring seal), F_s",
+          f"{T} ch. III, fig. 9 (differential valve)", ">=0"),
+    Param("valve.friction_kinetic", "force", "0 N", "Coulomb friction while sliding, F_k ≤ F_s", "", ">=0"),
+    # differential valve (fig. 8): effective area A1 − A2
+    Param("valve.area_1", "area", None, "differential: poppet area A1 at the seat (or diameter_1)", f"{T} eq. 3", ">0"),
+    Param("valve.area_2", "area", None, "differential: fixed plunger-rod area A2 < A1 (or diameter_2)",
+          f"{T} eq. 3", ">0"),
+    Param("valve.diameter_1", "length", None, "differential: diameter of A1", f"{T} fig. 8", ">0"),
+    Param("valve.diameter_2", "length", None, "differential: diameter of A2", f"{T} fig. 8", ">0"),
+    # pilot-operated valve (fig. 10): the valve.* poppet keys describe the main stage
+    Param("valve.chamber_volume", "volume", None, "pilot: volume of the main poppet's spring chamber", f"{T} fig. 10",
+          ">0"),
+    Param("valve.chamber_area", "area", None, "pilot: main-poppet area facing the chamber (default pressure_area)",
+          "", ">0"),
+    Param("valve.orifice.diameter", "length", None, "pilot: diameter of the orifice through the main poppet",
+          f"{T} fig. 10", ">0"),
+    Param("valve.orifice.area", "area", None, "pilot: orifice area (instead of diameter)", "", ">0"),
+    Param("valve.orifice.discharge_coefficient", "dimensionless", 0.7, "pilot: C_d of the orifice", "", "(0,1]"),
     # ---------------------------------------------------------------- flow area
     Param("valve.flow_area.model", "choice", "polynomial", "Flow-area model A_F(x)", f"{T} eqs. 7–13",
           choices=("polynomial", "conical", "linear", "table")),
@@ -135,6 +153,8 @@ PARAMS: tuple[Param, ...] = (
           "", ">0"),
     Param("simulation.max_step", "time", "0 s", "Largest step (0: 1/16 of the fastest natural period)", "", ">=0"),
     Param("simulation.max_impacts", "int", 100000, "Stop with an error after this many impacts", "", ">0"),
+    Param("simulation.max_steps", "int", 1000000, "Stop with an error after this many integrator steps "
+          "(a collapsing step size)", "", ">0"),
     # ---------------------------------------------------------------- legacy (thesis program, Fig. 28)
     Param("legacy.time_step", "time", "0.001 s", "DT", f"{T} Fig. 28", ">0"),
     Param("legacy.lift_step", "length", "0.005 in", "DX, the first trial lift increment", f"{T} Fig. 28", ">0"),
@@ -155,6 +175,27 @@ PARAMS: tuple[Param, ...] = (
           "reliefsim", ">0"),
 )
 
+# The pilot stage (valve.pilot.*) is a direct-acting poppet: same keys as the main poppet.
+_POPPET_KEYS = ("mass", "spring", "spring_position", "spring_rate", "preload", "spring_deflection",
+                "cracking_pressure", "pressure_area", "seat_diameter", "discharge_coefficient", "max_lift",
+                "stop_restitution", "seat_restitution", "damping", "stick_velocity",
+                "flow_area.model", "flow_area.c2", "flow_area.c1", "flow_area.seat_diameter", "flow_area.cone_angle",
+                "flow_area.width", "flow_area.lift", "flow_area.area", "flow_force.enabled", "flow_force.jet_angle",
+                "flow_force.velocity_coefficient")
+
+
+def _pilot_params() -> tuple[Param, ...]:
+    by_key = {p.key: p for p in PARAMS}
+    out = []
+    for name in _POPPET_KEYS:
+        p = by_key[f"valve.{name}"]
+        out.append(Param(f"valve.pilot.{name}", p.dim, p.default, "pilot stage: " + p.meaning[0].lower()
+                         + p.meaning[1:], p.source if "thesis" not in p.source else "", p.check, p.choices,
+                         p.item_dim))
+    return tuple(out)
+
+
+PARAMS = PARAMS + _pilot_params()
 BY_KEY: dict[str, Param] = {p.key: p for p in PARAMS}
 SECTIONS: frozenset[str] = frozenset(p.section for p in PARAMS if p.section) | {
     s.rpartition(".")[0] for p in PARAMS for s in [p.section] if "." in s}

@@ -9,14 +9,16 @@ SEAT_IMPACT = "seat impact"
 STOP_IMPACT = "stop impact"
 STICK = "stick"
 RELEASE = "release"
-EVENT_KINDS = (LIFT_OFF, SEAT_IMPACT, STOP_IMPACT, STICK, RELEASE)
+SLIP = "slip"
+EVENT_KINDS = (LIFT_OFF, SEAT_IMPACT, STOP_IMPACT, STICK, RELEASE, SLIP)
 
 
 @dataclass(frozen=True)
 class EventRecord:
     """One discrete event of a transient.
 
-    ``contact`` is ``seat`` or ``stop``; velocities are those of ``body``
+    ``contact`` is ``seat``, ``stop`` or ``friction`` (a stick or slip
+    mid-stroke, held by Coulomb friction); velocities are those of ``body``
     just before and just after the event [m/s]; ``pressure`` is the inlet
     pressure [Pa] at that instant.
     """

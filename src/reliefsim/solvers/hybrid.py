@@ -9,12 +9,8 @@ from the exact event state. This is how ``solve_ivp`` locates events; driving
 the stepper directly lets one run do thousands of impacts without a
 ``solve_ivp`` call (and its set-up) per impact.
 
-Contact law (per body, see ``docs/model.md``):
-
-* free → impact at the seat (x = 0, moving down) or stop (x = x_max, moving
-  up): v⁺ = −e·v⁻; if |v⁺| < stick_velocity the body sticks to the contact;
-* stuck on the seat → lift-off when the net force becomes > 0;
-* pinned on the stop → release when the net force becomes < 0.
+The contact law (impacts, rebound, sticking, release, Coulomb stick–slip)
+is in :mod:`reliefsim.solvers.contacts`.
 
 Pressure maxima are located as roots of dp/dt (non-terminal), so the peak
 pressure is exact, not the largest sample.
@@ -29,8 +25,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SolverFailure
-from ..valves.base import FREE, SEAT, STOP, MODE_NAMES
-from .events import LIFT_OFF, RELEASE, SEAT_IMPACT, STICK, STOP_IMPACT, EventRecord, EventSpec
+from .contacts import ContactLaw, event_specs
+from .contacts import g_value as g_value_of
+from .events import EventRecord
 
 METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 _INTERIOR_PROBES = 32
@@ -47,6 +44,7 @@ class SolverOptions:
     atol: float = 1e-10
     max_step: float = 0.0          # 0: automatic, 1/16 of the fastest natural period
     max_impacts: int = 100_000
+    max_steps: int = 1_000_000
 
 
 @dataclass
@@ -108,7 +106,6 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
     sol.y_initial = y.copy()
     modes = list(model.initial_modes())
     sol.peak_pressure, sol.peak_time = float(y[pidx]), 0.0
-    impacts = 0
     next_grid = 0
 
     def record(tt, yy, mm, is_event):
@@ -122,45 +119,15 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
         sol.events.append(EventRecord(tt, kind, b.name, contact, float(vb), float(va),
                                       float(yy[b.x_index]), float(yy[pidx])))
 
-    def settle(tt, yy, mm):
-        """Release stuck bodies whose net force already pulls them off."""
-        for k, b in enumerate(bodies):
-            if mm[k] == SEAT and model.net_force(k, tt, yy) > 0.0:
-                mm[k] = FREE
-                add_event(tt, yy, LIFT_OFF, k, "seat", 0.0, 0.0)
-            elif mm[k] == STOP and model.net_force(k, tt, yy) < 0.0:
-                mm[k] = FREE
-                add_event(tt, yy, RELEASE, k, "stop", 0.0, 0.0)
-
-    def event_specs(mm):
-        specs = []
-        for k, b in enumerate(bodies):
-            if mm[k] == FREE:
-                specs.append(EventSpec("seat", -1, "seat", k))
-                specs.append(EventSpec("stop", +1, "stop", k))
-            elif mm[k] == SEAT:
-                specs.append(EventSpec("lift-off", +1, "release", k))
-            else:
-                specs.append(EventSpec("release", +1, "release", k))
-        specs.append(EventSpec("pressure peak", -1, "peak", -1, terminal=False))
-        return specs
+    law = ContactLaw(model, add_event)
 
     def g_value(spec, tt, yy, mm):
-        tt = min(tt, t_left)
-        k = spec.body
-        if spec.action == "seat":
-            return float(yy[bodies[k].x_index])
-        if spec.action == "stop":
-            return float(yy[bodies[k].x_index]) - bodies[k].max_lift
-        if spec.action == "release":
-            f = model.net_force(k, tt, yy)
-            return f if mm[k] == SEAT else -f
-        return model.pressure_rate(tt, yy, mm)
+        return g_value_of(model, spec, min(tt, t_left), yy, mm)
 
     # grid row at t = 0, then release anything the initial state pulls off
     record(0.0, y, modes, False)
     next_grid = 1
-    settle(t, y, modes)
+    law.settle(t, y, modes)
 
     t_left = duration
     bi = 0
@@ -181,7 +148,7 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
             stepper = cls(fun, t, y, t_bound, rtol=opts.rtol, atol=atol, max_step=max_step)
         except Exception as exc:  # pragma: no cover - scipy argument errors
             return _fail(sol, model, f"integrator could not start: {exc}", t, y, modes, wall0)
-        specs = event_specs(mm)
+        specs = event_specs(bodies, mm)
         g_old = [g_value(s, t, y, mm) for s in specs]
         hit = None
         while stepper.status == "running":
@@ -189,6 +156,11 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
             sol.n_steps += 1
             if stepper.status == "failed":
                 return _fail(sol, model, f"integrator failed: {msg}", stepper.t, stepper.y, modes, wall0)
+            if sol.n_steps > opts.max_steps:
+                return _fail(sol, model, f"more than {opts.max_steps} steps (simulation.max_steps): the step "
+                             f"size collapsed to {stepper.t - stepper.t_old:.3g} s; an orifice at Δp ≈ 0 needs "
+                             "valve.laminar_pressure > 0, a stiff case an implicit simulation.method (Radau, BDF)",
+                             stepper.t, stepper.y, modes, wall0)
             t_old, t_new, y_new = stepper.t_old, stepper.t, stepper.y
             dense = None
             g_new = [g_value(s, t_new, y_new, mm) for s in specs]
@@ -198,7 +170,7 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
                 if a < 0.0 <= b:
                     lo, hi = t_old, t_new
                 elif a == 0.0 and b > 0.0:
-                    if s.action in ("seat", "stop"):
+                    if s.action in ("seat", "stop", "reversal"):
                         # the body starts at this contact: find where it is clear of it first
                         dense = dense if dense is not None else stepper.dense_output()
                         lo = None
@@ -259,36 +231,11 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
             continue
         # ---- apply the event at t_end
         t, y = t_end, np.array(y_end)
-        spec = specs[hit[1]]
-        k = spec.body
-        b = bodies[k]
-        if spec.action in ("seat", "stop"):
-            impacts += 1
-            vb = float(y[b.v_index])
-            if spec.action == "seat":
-                y[b.x_index] = 0.0
-                e, contact, kind, stuck_mode = b.seat_restitution, "seat", SEAT_IMPACT, SEAT
-            else:
-                y[b.x_index] = b.max_lift
-                e, contact, kind, stuck_mode = b.stop_restitution, "stop", STOP_IMPACT, STOP
-            va = -e * vb
-            if abs(va) < b.stick_velocity or (va > 0.0) != (spec.action == "seat"):
-                # too slow to bounce, or a grazing touch: it stays on the contact
-                y[b.v_index] = 0.0
-                add_event(t, y, kind, k, contact, vb, 0.0 if abs(va) < b.stick_velocity else va)
-                add_event(t, y, STICK, k, contact, 0.0, 0.0)
-                modes[k] = stuck_mode
-            else:
-                y[b.v_index] = va
-                add_event(t, y, kind, k, contact, vb, va)
-            if impacts > opts.max_impacts:
-                record(t, y, modes, True)
-                return _fail(sol, model, f"more than {opts.max_impacts} impacts (simulation.max_impacts): "
-                             "the motion accumulates impacts without sticking", t, y, modes, wall0)
-        else:  # release from a contact
-            modes[k] = FREE
-            add_event(t, y, LIFT_OFF if mm[k] == SEAT else RELEASE, k, MODE_NAMES[mm[k]], 0.0, 0.0)
-        settle(t, y, modes)
+        law.apply(specs[hit[1]], t, y, modes, mm)
+        if law.impacts > opts.max_impacts:
+            record(t, y, modes, True)
+            return _fail(sol, model, f"more than {opts.max_impacts} impacts (simulation.max_impacts): "
+                         "the motion accumulates impacts without sticking", t, y, modes, wall0)
         record(t, y, modes, True)
 
     sol.y_final = y

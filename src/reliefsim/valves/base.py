@@ -5,7 +5,8 @@ A model exposes
 * ``state_names`` and ``initial_state()``: the continuous state vector;
 * ``bodies``: the moving parts, each a :class:`Body` with its contacts;
 * ``initial_modes()``: one contact mode per body (:data:`FREE`, :data:`SEAT`,
-  :data:`STOP`);
+  :data:`STOP`; bodies with Coulomb friction move in :data:`SLIP_UP` or
+  :data:`SLIP_DOWN` and can be :data:`STUCK` mid-stroke);
 * ``derivatives(t, y, modes)``: dy/dt with constrained bodies held still;
 * ``net_force(k, t, y)``: the force on body k without contact reactions
   (positive opens);
@@ -21,8 +22,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-FREE, SEAT, STOP = 0, 1, 2
-MODE_NAMES = {FREE: "free", SEAT: "seat", STOP: "stop"}
+FREE, SEAT, STOP, STUCK, SLIP_UP, SLIP_DOWN = 0, 1, 2, 3, 4, 5
+MODE_NAMES = {FREE: "free", SEAT: "seat", STOP: "stop", STUCK: "stuck", SLIP_UP: "slip up", SLIP_DOWN: "slip down"}
+MOVING = (FREE, SLIP_UP, SLIP_DOWN)
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,8 @@ class Body:
         Coefficients of restitution e in [0, 1]: rebound velocity −e·v.
     stick_velocity : float
         A rebound slower than this [m/s] ends in sticking to the contact.
+    friction_static, friction_kinetic : float
+        Coulomb friction [N]: breakaway level and sliding level (0: none).
     """
 
     name: str
@@ -52,3 +56,30 @@ class Body:
     seat_restitution: float
     stop_restitution: float
     stick_velocity: float
+    friction_static: float = 0.0
+    friction_kinetic: float = 0.0
+
+    @property
+    def has_friction(self) -> bool:
+        return self.friction_static > 0.0 or self.friction_kinetic > 0.0
+
+    def moving_mode(self, direction: float) -> int:
+        """The free-motion mode for motion in ``direction`` (sign of v or of the force)."""
+        if not self.has_friction:
+            return FREE
+        return SLIP_UP if direction > 0.0 else SLIP_DOWN
+
+
+def acceleration(body: Body, mode: int, force: float) -> float:
+    """ẍ of ``body`` in ``mode`` under the applied ``force`` (contacts and friction aside).
+
+    Sliding (kinetic) Coulomb friction opposes the motion of the mode;
+    stuck and contact modes have no acceleration.
+    """
+    if mode == FREE:
+        return force / body.mass
+    if mode == SLIP_UP:
+        return (force - body.friction_kinetic) / body.mass
+    if mode == SLIP_DOWN:
+        return (force + body.friction_kinetic) / body.mass
+    return 0.0

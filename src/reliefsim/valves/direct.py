@@ -17,7 +17,7 @@ import numpy as np
 from ..circuit import Circuit
 from ..physics.forces import flow_force
 from ..physics.orifice import orifice_flow
-from .base import FREE, SEAT, STOP, Body
+from .base import MOVING, SEAT, Body, acceleration
 from .flow_area import FlowArea
 
 
@@ -53,6 +53,8 @@ class DirectValve:
     stick_velocity: float = 1e-3
     laminar_pressure: float = 0.0
     displacement_flow: bool = False
+    friction_static: float = 0.0
+    friction_kinetic: float = 0.0
     type: str = "direct"
 
     def cracking_pressure(self, tank_pressure: float = 0.0) -> float:
@@ -78,7 +80,8 @@ class DirectValveModel:
     def __init__(self, valve: DirectValve, fluid: Fluid, circuit: Circuit):
         self.valve, self.fluid, self.circuit = valve, fluid, circuit
         self.bodies = (Body("poppet", X, V, valve.mass, valve.max_lift, valve.seat_restitution,
-                            valve.stop_restitution, valve.stick_velocity),)
+                            valve.stop_restitution, valve.stick_velocity, valve.friction_static,
+                            valve.friction_kinetic),)
         self._capacitance = circuit.volume / fluid.bulk_modulus
 
     # -------------------------------------------------------------- pieces
@@ -124,8 +127,8 @@ class DirectValveModel:
         q_pump = self.circuit.pump(t)
         q_valve = self.valve_flow(x, p)
         q_load = self.load_flow(t, p)
-        if modes[0] == FREE:
-            acc = self.force(t, x, v, p) / self.valve.mass
+        if modes[0] in MOVING:
+            acc = acceleration(self.bodies[0], modes[0], self.force(t, x, v, p))
         else:
             v = 0.0
             acc = 0.0
@@ -138,17 +141,17 @@ class DirectValveModel:
         """dp/dt [Pa/s], the function whose roots are the pressure extrema."""
         x, v, p = float(y[0]), float(y[1]), float(y[2])
         q = self.circuit.pump(t) - self.valve_flow(x, p) - self.load_flow(t, p)
-        if self.valve.displacement_flow and modes[0] == FREE:
+        if self.valve.displacement_flow and modes[0] in MOVING:
             q -= self.valve.pressure_area * v
         return q / self._capacitance
 
     def outputs(self, t: float, y, modes) -> dict[str, float]:
         x, v, p = float(y[0]), float(y[1]), float(y[2])
-        free = modes[0] == FREE
+        free = modes[0] in MOVING
         return {
             "lift": x,
             "velocity": v if free else 0.0,
-            "acceleration": self.force(t, x, v, p) / self.valve.mass if free else 0.0,
+            "acceleration": acceleration(self.bodies[0], modes[0], self.force(t, x, v, p)) if free else 0.0,
             "pressure": p,
             "valve_flow": self.valve_flow(x, p),
             "flow_area": self.valve.flow_area.area(x),

@@ -1,0 +1,50 @@
+"""Differential relief valve (thesis ch. III, fig. 8, eq. 3).
+
+The plunger rod is fixed, so the pressure acts on the effective area
+A1 − A2 while the entrance (flow) area is that of the seat, as for the direct
+valve. The o-ring seal on the rod adds Coulomb friction with a breakaway
+(static) and a sliding (kinetic) level; the solver's stick–slip events
+(:mod:`reliefsim.solvers.contacts`) make the hysteresis of fig. 9 emerge.
+
+The equations are those of the direct valve (:mod:`.direct`) with
+A_p = A1 − A2 and the friction force −F_k·sign(ẋ) while sliding::
+
+    m ẍ = (p − p_t)(A1 − A2) − (F_0 + k x) − c ẋ − F_flow − F_k sign(ẋ)
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import MISSING, InputError
+
+
+def _area(values, flat, origin, which: str) -> float:
+    from ..scenario.loader import src_of
+
+    a, d = f"valve.area_{which}", f"valve.diameter_{which}"
+    if a in flat and d in flat:
+        raise InputError(d, flat[d], f"conflicts with {a}: give the area or the diameter", src_of(origin, d))
+    if a in flat:
+        return values[a]
+    if d in flat:
+        return 0.25 * math.pi * values[d] ** 2
+    raise InputError(a, MISSING, f"missing: a differential valve needs {a} or {d}", src_of(origin, "valve.type"))
+
+
+def build(values, flat, origin):
+    """DirectValve parameters of a differential valve (``type = "differential"``)."""
+    from ..scenario.loader import src_of
+    from .registry import build_poppet
+
+    a1, a2 = _area(values, flat, origin, "1"), _area(values, flat, origin, "2")
+    if a2 >= a1:
+        key = "valve.area_2" if "valve.area_2" in flat else "valve.diameter_2"
+        raise InputError(key, flat[key], "must be smaller than valve.area_1 (A1 − A2 is the pressure area)",
+                         src_of(origin, key))
+    for k in ("valve.pressure_area", "valve.seat_diameter"):
+        if k in flat and k == "valve.pressure_area":
+            raise InputError(k, flat[k], "is not used by a differential valve: its pressure area is A1 − A2",
+                             src_of(origin, k))
+    return build_poppet(values, flat, origin, "valve", pressure_area=a1 - a2, flow_reference_area=a1,
+                        vtype="differential")

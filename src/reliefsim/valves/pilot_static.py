@@ -1,0 +1,103 @@
+"""Steady operating points of the pilot-operated valve.
+
+For a pump flow Q the unknowns are x_m, x_p, p_in, p_c. Given the chamber
+pressure p_c, the pilot's force balance gives x_p (clamped to [0, x_max]),
+hence Q_pilot; continuity through the orifice (Q_orifice = Q_pilot) gives
+p_in; the main poppet's force balance gives x_m; and the total
+Q_main + Q_orifice + Q_load is increasing in p_c, so one bracketed root
+(:func:`scipy.optimize.brentq`) on p_c matches it to Q.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..physics.forces import flow_force
+
+
+@dataclass(frozen=True)
+class PilotOperatingPoint:
+    flow_m3_s: float
+    pressure_pa: float
+    chamber_pressure_pa: float
+    lift_m: float
+    pilot_lift_m: float
+    main_flow_m3_s: float
+    pilot_flow_m3_s: float
+    load_flow_m3_s: float
+    stop_limited: bool
+    closed: bool
+
+    @property
+    def valve_flow_m3_s(self) -> float:
+        return self.main_flow_m3_s + self.pilot_flow_m3_s
+
+
+def _poppet_lift(v, dp: float) -> tuple[float, bool]:
+    """Static lift of a poppet under pressure difference dp (with flow force), and stop flag."""
+    from scipy.optimize import brentq
+
+    if dp * v.pressure_area <= v.preload:
+        return 0.0, False
+
+    def residual(x):
+        f = dp * v.pressure_area - v.preload - v.spring_rate * x
+        if v.flow_force:
+            f -= flow_force(v.discharge_coefficient, v.velocity_coefficient, v.flow_area.area(x), dp, v.jet_angle)
+        return f
+
+    if residual(v.max_lift) >= 0.0:
+        return v.max_lift, True
+    return brentq(residual, 0.0, v.max_lift, xtol=1e-15, rtol=1e-13), False
+
+
+def _main_lift(model, p_in: float, p_c: float) -> tuple[float, bool]:
+    """Main poppet: (p_in − p_t)A_m − (p_c − p_t)A_mc = F_0 + k x (+ flow force)."""
+    from scipy.optimize import brentq
+
+    m = model.valve.main
+
+    def residual(x):
+        return model.main_force(x, 0.0, p_in, p_c)
+
+    if residual(0.0) <= 0.0:
+        return 0.0, False
+    if residual(m.max_lift) >= 0.0:
+        return m.max_lift, True
+    return brentq(residual, 0.0, m.max_lift, xtol=1e-15, rtol=1e-13), False
+
+
+def operating_point(model, flow: float) -> PilotOperatingPoint:
+    """Steady state of a :class:`~reliefsim.valves.pilot.PilotValveModel` at pump flow ``flow`` [m³/s]."""
+    from scipy.optimize import brentq
+
+    v, rho, pt = model.valve, model.fluid.density, model.circuit.tank_pressure
+    k_o = v.orifice_discharge_coefficient * v.orifice_area * math.sqrt(2.0 / rho)
+
+    def state(p_c):
+        x_p, stop_p = _poppet_lift(v.pilot, p_c - pt)
+        _, _, q_pilot, _ = model.flows(math.inf, 0.0, x_p, p_c, p_c)
+        p_in = p_c + (q_pilot / k_o) ** 2
+        x_m, stop_m = _main_lift(model, p_in, p_c)
+        q_main, q_o, q_pilot, q_load = model.flows(math.inf, x_m, x_p, p_in, p_c)
+        return p_in, x_m, x_p, q_main, q_pilot, q_load, stop_m or stop_p
+
+    def total(p_c):
+        p_in, x_m, x_p, q_main, q_pilot, q_load, _ = state(p_c)
+        return q_main + q_pilot + q_load - flow
+
+    p_crack = v.cracking_pressure(pt)
+    lo = pt
+    if total(p_crack) >= 0.0:          # the load orifice alone passes Q below cracking
+        lo_p = brentq(lambda p: model.flows(math.inf, 0.0, 0.0, p, p)[3] - flow, pt, p_crack)
+        return PilotOperatingPoint(flow, lo_p, lo_p, 0.0, 0.0, 0.0, 0.0, flow, False, True)
+    lo = p_crack
+    hi = p_crack * 1.01 + 1e5
+    while total(hi) < 0.0:
+        hi = pt + 2.0 * (hi - pt)
+        if hi > 1e12:
+            raise ValueError("no operating point below 1e12 Pa")
+    p_c = brentq(total, lo, hi, xtol=1e-9, rtol=1e-14)
+    p_in, x_m, x_p, q_main, q_pilot, q_load, stop = state(p_c)
+    return PilotOperatingPoint(flow, p_in, p_c, x_m, x_p, q_main, q_pilot, q_load, stop, False)
