@@ -11,6 +11,7 @@ density is expected and divided by standard gravity, 9.80665 m/s².
 from __future__ import annotations
 
 import math
+import os
 from functools import lru_cache
 from typing import Any
 
@@ -110,10 +111,89 @@ def to_si(value: Any, dimension: str, key: str = "value", source: str | None = N
 
 
 def _str_to_si(value: str, dimension: str, key: str, source: str | None) -> float:
+    cached = _disk_cache().get(f"{dimension}|{value}")
+    if cached is not None:
+        return cached
     try:
-        return _parse_cached(value, dimension)
+        x = _parse_cached(value, dimension)
     except InputError as exc:
         raise InputError(key, value, exc.expected, source) from None
+    _disk_cache_put(f"{dimension}|{value}", x)
+    return x
+
+
+# A persistent memo of successful conversions ("20 gpm" as a flow -> 0.00126...), so that a
+# scenario whose strings were all seen before loads without building the pint registry (the
+# slowest part of a cold start). Keyed by pint's version and this module's unit definitions;
+# only successful conversions are stored, and errors always go through pint.
+_CACHE_VERSION = "1"
+_cache: dict | None = None
+_cache_dirty = False
+
+
+def _cache_path():
+    import os
+    from pathlib import Path
+
+    base = os.environ.get("RELIEFSIM_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "reliefsim")
+    return Path(base) / "units.json"
+
+
+def _cache_tag() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        pv = version("pint")
+    except PackageNotFoundError:  # pragma: no cover
+        pv = "?"
+    return f"{_CACHE_VERSION}/pint-{pv}"
+
+
+def _disk_cache() -> dict:
+    global _cache
+    if _cache is None:
+        import json
+
+        _cache = {}
+        if os.environ.get("RELIEFSIM_NO_UNIT_CACHE"):
+            return _cache
+        try:
+            data = json.loads(_cache_path().read_text())
+            if data.get("tag") == _cache_tag():
+                _cache = {k: float(v) for k, v in data.get("values", {}).items()}
+        except (OSError, ValueError, TypeError, AttributeError):
+            _cache = {}
+    return _cache
+
+
+def _disk_cache_put(key: str, value: float) -> None:
+    global _cache_dirty
+    cache = _disk_cache()
+    if key not in cache:
+        cache[key] = value
+        if not _cache_dirty:
+            _cache_dirty = True
+            import atexit
+
+            atexit.register(_disk_cache_flush)
+
+
+def _disk_cache_flush() -> None:
+    import json
+    import tempfile
+
+    if os.environ.get("RELIEFSIM_NO_UNIT_CACHE") or not _cache:
+        return
+    path = _cache_path()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        values = dict(list(_cache.items())[-20000:])
+        with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".tmp") as fh:
+            json.dump({"tag": _cache_tag(), "values": values}, fh)
+        os.replace(fh.name, path)
+    except OSError:  # a read-only home: no cache, no harm
+        pass
 
 
 @lru_cache(maxsize=4096)
@@ -230,9 +310,25 @@ def si_factor(quantity: str, system: str) -> float:
         return 1.0
     if quantity == "angle":
         return 180.0 / math.pi
+    if unit in _EXACT_PER_SI:
+        return _EXACT_PER_SI[unit]
     si = UNIT_SYSTEMS["si"][quantity][0]
     ureg = registry()
     return float(ureg.Quantity(1.0, si).to(unit).magnitude)
+
+
+# Output units per SI unit, from the exact definitions (inch = 0.0254 m, lbf = 4.4482216152605 N,
+# US gallon = 231 in³, lb = 0.45359237 kg), so that writing results needs no unit registry.
+# tests/unit/test_units.py checks every entry against pint.
+_IN, _LBF, _LB = 0.0254, 4.4482216152605, 0.45359237
+_EXACT_PER_SI = {
+    "s": 1.0, "m": 1.0, "m/s": 1.0, "m/s**2": 1.0, "Pa": 1.0, "m**3/s": 1.0, "m**2": 1.0, "N": 1.0,
+    "N/m": 1.0, "N*s/m": 1.0, "kg": 1.0, "m**3": 1.0, "kg/m**3": 1.0,
+    "inch": 1.0 / _IN, "inch/s": 1.0 / _IN, "inch/s**2": 1.0 / _IN, "psi": _IN**2 / _LBF,
+    "gpm": 60.0 / (231.0 * _IN**3), "inch**2": 1.0 / _IN**2, "lbf": 1.0 / _LBF, "lbf/inch": _IN / _LBF,
+    "lbf*s/inch": _IN / _LBF, "lbf*s**2/inch": _IN / _LBF, "inch**3": 1.0 / _IN**3, "lb/inch**3": _IN**3 / _LB,
+    "mm": 1e3, "bar": 1e-5, "lpm": 6e4, "mm**2": 1e6, "cm**3": 1e6, "N/mm": 1e-3, "g": 1e3,
+}
 
 
 def unit_label(quantity: str, system: str) -> str:

@@ -57,3 +57,29 @@ def test_bare_number_needs_units():
 def test_output_factors():
     assert si_factor("pressure", "us") == pytest.approx(1 / (LBF / INCH**2))
     assert si_factor("flow", "us") == pytest.approx(60 / (231 * INCH**3))
+
+
+def test_exact_output_factors_agree_with_pint():
+    from reliefsim.units import _EXACT_PER_SI, UNIT_SYSTEMS, registry
+
+    ureg = registry()
+    for system in ("si", "us", "si_eng"):
+        for quantity, (unit, _suffix, _label) in UNIT_SYSTEMS[system].items():
+            if unit in _EXACT_PER_SI:
+                si = UNIT_SYSTEMS["si"][quantity][0]
+                assert _EXACT_PER_SI[unit] == pytest.approx(ureg.Quantity(1.0, si).to(unit).magnitude, rel=1e-12), unit
+
+
+def test_unit_cache_round_trip(tmp_path, monkeypatch):
+    import reliefsim.units as u
+
+    monkeypatch.setenv("RELIEFSIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(u, "_cache", None)
+    monkeypatch.setattr(u, "_cache_dirty", False)
+    x = u.to_si("123.5 psi", "pressure")
+    u._disk_cache_flush()
+    monkeypatch.setattr(u, "_cache", None)
+    assert u._disk_cache()["pressure|123.5 psi"] == x
+    # a bad value is never served from the cache
+    with pytest.raises(InputError):
+        u.to_si("123.5 lbf", "pressure")

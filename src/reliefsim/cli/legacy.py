@@ -13,10 +13,10 @@ from .common import bad_option, check_units, fail_input, load, prepare_outdir, s
 def check_direct(path: Path, sets) -> None:
     """Exit 2 with one line if the scenario's valve is not direct (before the loader sees it)."""
     from ..errors import InputError
-    from ..scenario.loader import _read_toml, parse_override
+    from ..scenario.loader import read_toml, parse_override
 
     try:
-        doc = _read_toml(Path(path))
+        doc = read_toml(Path(path))
         vtype = (doc.get("valve") or {}).get("type", "direct") if isinstance(doc.get("valve", {}), dict) else "direct"
         for s in sets:
             k, v = parse_override(s)

@@ -15,10 +15,7 @@ def plot_transient(result, path, units: str = "us") -> Path:
     Panels: inlet pressure; poppet lift (with the stop as a dashed line);
     pump, valve and load flows. Impacts are marked on the lift panel.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure   # no pyplot: no GUI backend, faster start
 
     s = result.series
     t = np.asarray(s["time"]) * 1e3
@@ -26,7 +23,8 @@ def plot_transient(result, path, units: str = "us") -> Path:
     lp, lx, lq = unit_label("pressure", units), unit_label("length", units), unit_label("flow", units)
     if units == "si":
         fp, fx, fq, lp, lx, lq = 1e-5, 1e3, 6e4, "bar", "mm", "L/min"
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    fig = Figure(figsize=(8, 7.5))
+    axes = fig.subplots(3, 1, sharex=True)
     axes[0].plot(t, np.asarray(s["pressure"]) * fp, color="C0")
     axes[0].set_ylabel(f"pressure [{lp}]")
     axes[1].plot(t, np.asarray(s["lift"]) * fx, color="C1")
@@ -52,5 +50,4 @@ def plot_transient(result, path, units: str = "us") -> Path:
     fig.tight_layout()
     out = Path(path)
     fig.savefig(out, dpi=110)
-    plt.close(fig)
     return out

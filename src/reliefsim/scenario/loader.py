@@ -49,7 +49,8 @@ class Scenario:
 
 
 # ------------------------------------------------------------------ helpers
-def _read_toml(path: Path) -> dict:
+def read_toml(path: Path) -> dict:
+    """Parse a TOML file, or raise InputError naming the file (missing, unreadable, invalid)."""
     try:
         import tomllib
     except ModuleNotFoundError:  # pragma: no cover - Python 3.10
@@ -193,7 +194,7 @@ def load_scenario(source: Any, overrides: Mapping[str, Any] | None = None,
     else:
         path = Path(source)
         label = str(path)
-        doc = _read_toml(path)
+        doc = read_toml(path)
     src = label or "<scenario>"
     try:
         flat = flatten(doc, source=src)
