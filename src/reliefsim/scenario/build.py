@@ -143,43 +143,41 @@ def build_circuit(values, flat, origin, cracking_pressure: float, fluid: Fluid) 
     return Circuit(volume, tank, p0, pump, load)
 
 
-def _pump_profile(values, flat, origin) -> Profile:
-    kind = values["circuit.pump.profile"]
-    q = require(values, "circuit.pump.flow", origin)
-    q0, t0 = values["circuit.pump.initial_flow"], values["circuit.pump.start_time"]
+def _profile(values, flat, origin, section: str, value: str, initial: str, peak: str | None) -> Profile:
+    """A pump-flow or load-area Profile from ``[circuit.pump]`` or ``[circuit.load]``.
+
+    ``peak`` names the key of the exponential profile's value at its start
+    (the pump's ``step_decay``); the load's exponential starts from its
+    initial area.
+    """
+    k = lambda name: f"{section}.{name}"  # noqa: E731
+    kind = values[k("profile")]
+    v = require(values, k(value), origin)
+    v0, t0 = values[k(initial)], values[k("start_time")]
     if kind == "constant":
-        reject_unused(flat, origin, ("circuit.pump.initial_flow", "circuit.pump.start_time", "circuit.pump.ramp_time",
-                                     "circuit.pump.peak_flow", "circuit.pump.time_constant"), "by a constant pump")
-        return Profile("constant", value=q)
+        unused = [k(n) for n in (initial, "start_time", "ramp_time", "time_constant") + ((peak,) if peak else ())]
+        reject_unused(flat, origin, tuple(unused), f"by a constant profile ({k('profile')})")
+        return Profile("constant", value=v)
     if kind == "step":
-        return Profile("step", value=q, initial=q0, start_time=t0)
+        return Profile("step", value=v, initial=v0, start_time=t0)
     if kind == "ramp":
-        tr = values["circuit.pump.ramp_time"]
+        tr = values[k("ramp_time")]
         if not tr > 0:
-            raise InputError("circuit.pump.ramp_time", flat.get("circuit.pump.ramp_time", MISSING),
-                             "must be > 0 for a ramp", src_of(origin, "circuit.pump.profile"))
-        return Profile("ramp", value=q, initial=q0, start_time=t0, duration=tr)
-    peak = require(values, "circuit.pump.peak_flow", origin, " for step_decay")
-    tau = require(values, "circuit.pump.time_constant", origin, " for step_decay")
-    return Profile("exponential", value=q, initial=q0, start_time=t0, time_constant=tau, peak=peak)
+            raise InputError(k("ramp_time"), flat.get(k("ramp_time"), MISSING), "must be > 0 for a ramp",
+                             src_of(origin, k("profile")))
+        return Profile("ramp", value=v, initial=v0, start_time=t0, duration=tr)
+    why = f" for a {kind} profile"
+    start = require(values, k(peak), origin, why) if peak else v0
+    tau = require(values, k("time_constant"), origin, why)
+    return Profile("exponential", value=v, initial=v0, start_time=t0, time_constant=tau, peak=start)
+
+
+def _pump_profile(values, flat, origin) -> Profile:
+    return _profile(values, flat, origin, "circuit.pump", "flow", "initial_flow", "peak_flow")
 
 
 def _load_profile(values, flat, origin) -> Profile:
-    kind = values["circuit.load.profile"]
-    a = require(values, "circuit.load.area", origin)
-    a0, t0 = values["circuit.load.initial_area"], values["circuit.load.start_time"]
-    if kind == "constant":
-        return Profile("constant", value=a)
-    if kind == "step":
-        return Profile("step", value=a, initial=a0, start_time=t0)
-    if kind == "ramp":
-        tr = values["circuit.load.ramp_time"]
-        if not tr > 0:
-            raise InputError("circuit.load.ramp_time", flat.get("circuit.load.ramp_time", MISSING),
-                             "must be > 0 for a ramp", src_of(origin, "circuit.load.profile"))
-        return Profile("ramp", value=a, initial=a0, start_time=t0, duration=tr)
-    tau = require(values, "circuit.load.time_constant", origin, " for an exponential profile")
-    return Profile("exponential", value=a, initial=a0, start_time=t0, time_constant=tau, peak=a0)
+    return _profile(values, flat, origin, "circuit.load", "area", "initial_area", None)
 
 
 def build_options(values, flat, origin) -> SolverOptions:
