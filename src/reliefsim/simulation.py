@@ -69,5 +69,18 @@ def assemble(sc, model, raw) -> Result:
         series[f"mode_{model.bodies[j].name}"] = modes[:, j]
     series["is_event"] = np.asarray(raw.is_event, bool)
     result = Result(series=series, events=list(raw.events), summary={}, scenario=sc)
+    result.extra["fine"] = _fine_series(model, raw)
     result.summary = summarize(sc, model, raw, result)
     return result
+
+
+def _fine_series(model, raw) -> dict[str, np.ndarray]:
+    """Output rows plus every accepted integrator step, time-ordered: a resolution
+    for plots that the output grid (``output_step``) may not have."""
+    pts = [(t, y, m) for t, y, m in zip(raw.times, raw.states, raw.modes)] + list(raw.steps)
+    pts.sort(key=lambda r: r[0])
+    rows = [model.outputs(t, y, m) for t, y, m in pts]
+    fine = {"time": np.fromiter((p[0] for p in pts), float, len(pts))}
+    for k in (rows[0] if rows else {}):
+        fine[k] = np.fromiter((r[k] for r in rows), float, len(rows))
+    return fine

@@ -17,7 +17,8 @@ def plot_transient(result, path, units: str = "us") -> Path:
     """
     from matplotlib.figure import Figure   # no pyplot: no GUI backend, faster start
 
-    s = result.series
+    # the solver's step points resolve fast motion better than the output grid
+    s = result.extra.get("fine") or result.series
     t = np.asarray(s["time"]) * 1e3
     fp, fx, fq = si_factor("pressure", units), si_factor("length", units), si_factor("flow", units)
     lp, lx, lq = unit_label("pressure", units), unit_label("length", units), unit_label("flow", units)

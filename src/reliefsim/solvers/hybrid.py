@@ -63,6 +63,7 @@ class RawSolution:
     message: str = ""
     n_steps: int = 0
     n_rhs: int = 0
+    steps: list = field(default_factory=list)       # (t, y, modes) at accepted step ends, for plots
     wall_time: float = 0.0
 
 
@@ -224,6 +225,7 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
                 break
             if y_new[pidx] > sol.peak_pressure:
                 sol.peak_pressure, sol.peak_time = float(y_new[pidx]), t_new
+            sol.steps.append((t_new, np.array(y_new), mm))
             g_old = g_new
         sol.n_rhs += stepper.nfev
         if hit is None:
