@@ -118,7 +118,7 @@ def test_report_is_self_contained(tmp_path, capsys):
     assert html.count("data:image/png;base64,") == 2 and 'src="static.png"' not in html
     assert "(static.png)" in md and (tmp_path / "transient.png").exists()
     assert "1030 lbf/in" in md            # parameters in US ...
-    assert "180381 N/m" in md             # ... and in SI
+    assert "180.381 N/mm" in md           # ... and in SI
     assert "UNSTABLE" in md and "chatter" in md and "PASS" in md
     assert "Confirmed by the exact transient solver" in md
 
@@ -127,7 +127,9 @@ def test_parameter_rows_cover_both_unit_systems():
     from reliefsim.report.parameters import parameter_rows
 
     rows = {k: (si, us) for k, si, us, _ in parameter_rows(reliefsim.load_scenario(RUN1))}
-    assert rows["valve.max_lift"] == ("0.0060706 m", "0.239 in")
+    assert rows["valve.max_lift"] == ("6.0706 mm", "0.239 in")
+    assert rows["circuit.initial_pressure"][0] == "41.9201 bar"
+    assert not any(k.startswith(("valve.pilot.", "valve.orifice.", "valve.area_")) for k in rows)
     assert rows["circuit.initial_pressure"][1] == "608 psi"
     assert rows["legacy.compressibility"][0] == rows["legacy.compressibility"][1]  # SI only
     assert not any(k.startswith("circuit.load.") for k in rows)

@@ -13,6 +13,21 @@ import math
 from ..units import UNIT_SYSTEMS, si_factor, unit_label
 
 _COMPLIANCE_SI = "m³/Pa"
+SI_DISPLAY = "si_eng"    # SI for people: bar, mm, L/min, N/mm, g
+
+_TYPE_KEYS = {"pilot": ("valve.pilot.", "valve.orifice.", "valve.chamber_"),
+              "differential": ("valve.area_", "valve.diameter_", "valve.friction_")}
+
+
+def _relevant(key: str, scenario) -> bool:
+    """Hide the defaults of keys that the scenario's valve type (or command) does not use."""
+    if key in scenario.given:
+        return True
+    vtype = getattr(scenario.valve, "type", "direct")
+    for owner, prefixes in _TYPE_KEYS.items():
+        if owner != vtype and key.startswith(prefixes):
+            return False
+    return not key.startswith("legacy.")
 
 
 def fmt_value(x, dim: str, system: str, digits: int = 6) -> str:
@@ -32,16 +47,15 @@ def fmt_value(x, dim: str, system: str, digits: int = 6) -> str:
 def _resolved(scenario) -> dict:
     """Values the model uses that the user may have set indirectly (SI)."""
     v = scenario.valve
-    out = {}
     tank = scenario.circuit.tank_pressure
-    for key, attr in (("valve.spring_rate", "spring_rate"), ("valve.preload", "preload"),
-                      ("valve.pressure_area", "pressure_area")):
-        if hasattr(v, attr):
-            out[key] = getattr(v, attr)
-    if hasattr(v, "cracking_pressure") and callable(v.cracking_pressure):
-        out["valve.cracking_pressure"] = v.cracking_pressure(tank)
-    if hasattr(v, "preload") and getattr(v, "spring_rate", 0):
-        out["valve.spring_deflection"] = v.preload / v.spring_rate
+    out = {}
+    stages = [("valve", v.main), ("valve.pilot", v.pilot)] if getattr(v, "type", "") == "pilot" else [("valve", v)]
+    for prefix, poppet in stages:
+        for attr in ("spring_rate", "preload", "pressure_area"):
+            out[f"{prefix}.{attr}"] = getattr(poppet, attr)
+        out[f"{prefix}.cracking_pressure"] = poppet.cracking_pressure(tank)
+        if poppet.spring_rate:
+            out[f"{prefix}.spring_deflection"] = poppet.preload / poppet.spring_rate
     out["circuit.initial_pressure"] = scenario.circuit.initial_pressure
     return out
 
@@ -71,6 +85,8 @@ def parameter_rows(scenario) -> list[tuple[str, str, str, str]]:
             continue
         if p.key.startswith("circuit.load.") and getattr(scenario.circuit, "load", None) is None:
             continue  # defaults of a load orifice the circuit does not have
+        if not _relevant(p.key, scenario):
+            continue
         if p.dim in ("text", "choice"):
             if value == "":
                 continue
@@ -80,12 +96,12 @@ def parameter_rows(scenario) -> list[tuple[str, str, str, str]]:
         elif p.dim == "int":
             si = us = str(value)
         elif p.dim == "list":
-            si = ", ".join(fmt_value(x, p.item_dim, "si") for x in value)
+            si = ", ".join(fmt_value(x, p.item_dim, SI_DISPLAY) for x in value)
             us = ", ".join(fmt_value(x, p.item_dim, "us") for x in value)
         elif isinstance(value, str):
             si = us = value
         elif isinstance(value, (int, float)) and math.isfinite(value):
-            si, us = fmt_value(value, dim, "si"), fmt_value(value, dim, "us")
+            si, us = fmt_value(value, dim, SI_DISPLAY), fmt_value(value, dim, "us")
         else:
             si = us = str(value)
         rows.append((p.key, si, us, p.meaning + (" (derived)" if derived else "")))
