@@ -21,12 +21,19 @@ Q(x) then increases with x; the lift is the root of Q(x) = Q on
   the one at which the valve (fully open) and load pass Q.
 
 Load-orifice and pump profiles are taken at t → ∞ (``Profile.value``).
+
+The other valve types are dispatched by ``valve.type``
+(:mod:`.static_types`): a pilot-operated valve through
+:func:`reliefsim.valves.pilot_static.operating_point`; a differential (or any
+poppet with Coulomb friction) on the opening (``branch="up"``) or closing
+(``branch="down"``) branch, the direct equations with the preload shifted by
+±F_k; ``branch=None`` ignores friction. :func:`hysteresis_loop` runs both.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -84,8 +91,9 @@ def steady_circuit(circuit, pump_flow: float | None = None):
 class _Direct:
     """The steady equations of a direct valve (plain SI floats)."""
 
-    def __init__(self, valve, fluid, circuit):
+    def __init__(self, valve, fluid, circuit, preload: float | None = None):
         self.v, self.rho, self.pt = valve, fluid.density, circuit.tank_pressure
+        self.f0 = valve.preload if preload is None else float(preload)   # shifted by ±F_k on a friction branch
         load = circuit.load
         self.load_cd = load.discharge_coefficient if load is not None else 0.0
         self.load_area = load.area.value if load is not None else 0.0
@@ -98,7 +106,7 @@ class _Direct:
         a_eff = v.pressure_area - self.kappa * v.flow_area.area(x)
         if a_eff <= 0.0:
             return math.inf
-        return (v.preload + v.spring_rate * x) / a_eff
+        return (self.f0 + v.spring_rate * x) / a_eff
 
     def valve_flow(self, x: float, dp: float) -> float:
         v = self.v
@@ -117,45 +125,41 @@ class _Direct:
 
     def net_force(self, x: float, dp: float) -> float:
         v = self.v
-        f = dp * v.pressure_area - v.preload - v.spring_rate * x
+        f = dp * v.pressure_area - self.f0 - v.spring_rate * x
         if v.flow_force:
             f -= flow_force(v.discharge_coefficient, v.velocity_coefficient, v.flow_area.area(x), dp, v.jet_angle)
         return f
 
 
 def _unpack(scenario_or_model):
-    """(valve, fluid, circuit) from a Scenario or a DirectValveModel."""
+    """(valve, fluid, circuit) from a Scenario or a model (anything with ``valve``, ``fluid``, ``circuit``)."""
     obj = scenario_or_model
     if hasattr(obj, "valve") and hasattr(obj, "fluid") and hasattr(obj, "circuit"):
-        if getattr(obj.valve, "type", "direct") != "direct":
-            raise NotImplementedError(f"the analytic static characteristic covers direct valves, not "
-                                      f"{obj.valve.type!r}; use reliefsim.analysis.stability.find_equilibrium")
+        vtype = getattr(obj.valve, "type", "direct")
+        if vtype not in _types.STATIC_TYPES:
+            raise NotImplementedError(f"no static characteristic for a {vtype!r} valve; "
+                                      "use reliefsim.analysis.stability.find_equilibrium")
         return obj.valve, obj.fluid, obj.circuit
-    raise TypeError("expected a Scenario or a DirectValveModel")
+    raise TypeError("expected a Scenario or a valve model")
 
 
-def operating_point(scenario_or_model, pump_flow: float | None = None) -> OperatingPoint:
-    """Steady operating point at pump flow Q [m³/s] (default: the scenario's, t → ∞).
+def _check_flow(q: float) -> float:
+    if not math.isfinite(q) or q < 0.0:
+        raise ValueError(f"pump flow must be finite and ≥ 0, got {q!r} m³/s")
+    return q
 
-    Examples
-    --------
-    Thesis Run 1 (750 psi valve, 20 GPM) opens to about 0.034 in at
-    about 767 psi:
 
-    >>> import reliefsim
-    >>> op = operating_point(reliefsim.load_scenario("scenarios/thesis-run1.toml"))  # doctest: +SKIP
-    >>> round(op.lift_m / 0.0254, 4), round(op.pressure_pa / 6894.757, 1)             # doctest: +SKIP
-    (0.0342, 766.8)
+def _direct_point(s: _Direct, q: float, xmax: float, dp_hold: float | None = None) -> OperatingPoint:
+    """Operating point of the direct equations ``s`` at pump flow q.
+
+    ``dp_hold`` [Pa above tank], if given, is the Δp up to which the seat
+    holds the poppet shut (the breakaway of the opening branch); by default
+    the cracking Δp of ``s``.
     """
     from scipy.optimize import brentq
 
-    valve, fluid, circuit = _unpack(scenario_or_model)
-    q = circuit.pump.value if pump_flow is None else float(pump_flow)
-    if not math.isfinite(q) or q < 0.0:
-        raise ValueError(f"pump flow must be finite and ≥ 0, got {q!r} m³/s")
-    s = _Direct(valve, fluid, circuit)
     pt = s.pt
-    dp_crack = s.dp_balance(0.0)
+    dp_crack = s.dp_balance(0.0) if dp_hold is None else dp_hold
     q_crack = s.load_flow(dp_crack)  # the valve passes nothing at x = 0
     if q <= q_crack:
         # the load alone takes the flow at or below cracking; Q = 0 without a load: the cracking point
@@ -164,7 +168,6 @@ def operating_point(scenario_or_model, pump_flow: float | None = None) -> Operat
         else:
             dp = dp_crack
         return OperatingPoint(0.0, pt + dp, 0.0, s.load_flow(dp), q, closed=True)
-    xmax = valve.max_lift
     q_stop = s.total_flow(xmax)
     if q < q_stop:
         x = brentq(lambda xx: s.total_flow(xx) - q, 0.0, xmax, xtol=1e-15 * max(xmax, 1e-3), rtol=1e-15,
@@ -184,15 +187,53 @@ def operating_point(scenario_or_model, pump_flow: float | None = None) -> Operat
     return OperatingPoint(xmax, pt + dp, s.valve_flow(xmax, dp), s.load_flow(dp), q, stop_limited=True)
 
 
-def stop_flow(scenario_or_model) -> float:
-    """Pump flow [m³/s] at which the poppet reaches the stop (inf if it never does)."""
+def operating_point(scenario_or_model, pump_flow: float | None = None, branch: str | None = None) -> OperatingPoint:
+    """Steady operating point at pump flow Q [m³/s] (default: the scenario's, t → ∞).
+
+    ``branch`` ("up", opening, or "down", closing) applies the poppet's
+    Coulomb friction (a differential valve's o-ring); ``None`` ignores it.
+    A pilot-operated valve gives a :class:`~.static_types.PilotStaticPoint`
+    (lift = main lift, valve flow = main + pilot flow).
+
+    Examples
+    --------
+    Thesis Run 1 (750 psi valve, 20 GPM) opens to about 0.034 in at
+    about 767 psi:
+
+    >>> import reliefsim
+    >>> op = operating_point(reliefsim.load_scenario("scenarios/thesis-run1.toml"))  # doctest: +SKIP
+    >>> round(op.lift_m / 0.0254, 4), round(op.pressure_pa / 6894.757, 1)             # doctest: +SKIP
+    (0.0342, 766.8)
+    """
     valve, fluid, circuit = _unpack(scenario_or_model)
-    return _Direct(valve, fluid, circuit).total_flow(valve.max_lift)
+    _types.check_branch(branch)
+    q = _check_flow(circuit.pump.value if pump_flow is None else float(pump_flow))
+    if valve.type == "pilot":
+        return _types.pilot_point(valve, fluid, circuit, q)
+    f0, f_hold = _types.branch_preloads(valve, branch)
+    s = _Direct(valve, fluid, circuit, f0)
+    dp_hold = None if f_hold is None else _Direct(valve, fluid, circuit, f_hold).dp_balance(0.0)
+    return _direct_point(s, q, valve.max_lift, dp_hold)
+
+
+def stop_flow(scenario_or_model, branch: str | None = None) -> float:
+    """Pump flow [m³/s] at which the (main) poppet reaches the stop (inf if it never does)."""
+    valve, fluid, circuit = _unpack(scenario_or_model)
+    _types.check_branch(branch)
+    if valve.type == "pilot":
+        return _types.pilot_stop_flow(valve, fluid, circuit)
+    f0, _ = _types.branch_preloads(valve, branch)
+    return _Direct(valve, fluid, circuit, f0).total_flow(valve.max_lift)
 
 
 @dataclass
 class StaticCharacteristic:
-    """The operating points over a range of pump flows (arrays, SI)."""
+    """The operating points over a range of pump flows (arrays, SI).
+
+    ``extra`` holds type-specific arrays (for a pilot valve
+    ``chamber_pressure`` and ``pilot_lift``); ``branch`` is the friction
+    branch, or None.
+    """
 
     flow: np.ndarray
     lift: np.ndarray
@@ -202,6 +243,8 @@ class StaticCharacteristic:
     stop_limited: np.ndarray
     closed: np.ndarray
     points: list
+    extra: dict = field(default_factory=dict)
+    branch: str | None = None
 
     def __len__(self) -> int:
         return len(self.points)
@@ -213,32 +256,42 @@ class StaticCharacteristic:
         return self.points[i]
 
 
-def static_characteristic(scenario, flows) -> StaticCharacteristic:
-    """Operating points at each pump flow of ``flows`` [m³/s].
+def static_characteristic(scenario, flows, branch: str | None = None) -> StaticCharacteristic:
+    """Operating points at each pump flow of ``flows`` [m³/s], on a friction ``branch`` if given.
 
     Iterating the result gives :class:`OperatingPoint` objects; its
     attributes are arrays (``flow``, ``lift``, ``pressure``...).
     """
-    pts = [operating_point(scenario, float(q)) for q in np.atleast_1d(np.asarray(flows, float))]
+    pts = [operating_point(scenario, float(q), branch) for q in np.atleast_1d(np.asarray(flows, float))]
     arr = lambda name: np.array([getattr(p, name) for p in pts])  # noqa: E731
+    extra = {name: arr(f"{name}_{unit}") for name, unit in _types.EXTRA_FIELDS
+             if pts and all(hasattr(p, f"{name}_{unit}") for p in pts)}
     return StaticCharacteristic(flow=arr("flow_m3_s"), lift=arr("lift_m"), pressure=arr("pressure_pa"),
                                 valve_flow=arr("valve_flow_m3_s"), load_flow=arr("load_flow_m3_s"),
                                 stop_limited=arr("stop_limited").astype(bool), closed=arr("closed").astype(bool),
-                                points=pts)
+                                points=pts, extra=extra, branch=branch)
 
 
-def static_summary(scenario, rated_flow: float | None = None) -> dict:
+def static_summary(scenario, rated_flow: float | None = None, branch: str | None = None) -> dict:
     """Cracking pressure, pressure at rated flow, override, flow at the stop (SI).
 
     ``override_pa`` = p(rated) − p_crack; ``override_percent`` relative to
-    the cracking pressure above tank (its gauge value when p_t = 0).
+    the cracking pressure above tank (its gauge value when p_t = 0). The
+    cracking pressure is where the characteristic leaves the seat: for a
+    pilot valve the pilot's; on the opening branch the breakaway
+    p_t + (F_0 + F_s)/A, on the closing branch the reseat p_t + (F_0 − F_k)/A.
     """
     valve, fluid, circuit = _unpack(scenario)
+    _types.check_branch(branch)
     q = circuit.pump.value if rated_flow is None else float(rated_flow)
     pt = circuit.tank_pressure
-    p_crack = _Direct(valve, fluid, circuit).dp_balance(0.0) + pt
-    op = operating_point(scenario, q)
-    q_stop = stop_flow(scenario)
+    if valve.type == "pilot":
+        p_crack = valve.cracking_pressure(pt)
+    else:
+        f0, f_hold = _types.branch_preloads(valve, branch)
+        p_crack = _Direct(valve, fluid, circuit, f0 if f_hold is None else f_hold).dp_balance(0.0) + pt
+    op = operating_point(scenario, q, branch)
+    q_stop = stop_flow(scenario, branch)
     override = op.pressure_pa - p_crack
     return {
         "cracking_pressure_pa": p_crack,
@@ -251,3 +304,49 @@ def static_summary(scenario, rated_flow: float | None = None) -> dict:
         "rated_stop_limited": op.stop_limited,
         "rated_closed": op.closed,
     }
+
+
+@dataclass
+class HysteresisLoop:
+    """The opening and closing static characteristics and the area between them.
+
+    ``area_pa_m3_s`` is ∮p dQ = ∫(p_up − p_down) dQ [Pa·m³/s = W].
+    """
+
+    up: StaticCharacteristic
+    down: StaticCharacteristic
+    area_pa_m3_s: float
+
+
+def hysteresis_loop(scenario, flows) -> HysteresisLoop:
+    """Run the static curve up and down in flow, with friction, and its loop area.
+
+    Both branches are computed at the flows of ``flows`` [m³/s] (sorted,
+    duplicates dropped); the area ∮p dQ = ∫(p_up − p_down) dQ is the
+    trapezoid rule over them [Pa·m³/s]. Without friction the branches are
+    the same numbers and the area is exactly 0.
+
+    Examples
+    --------
+    The o-ring of the shipped differential valve makes the opening branch
+    lie above the closing one; without friction there is no loop:
+
+    >>> from pathlib import Path
+    >>> import numpy as np, reliefsim
+    >>> path = Path(reliefsim.__file__).parents[2] / "scenarios" / "differential-oring.toml"
+    >>> flows = np.linspace(0.0, 30 * 3.785411784e-3 / 60, 7)
+    >>> hysteresis_loop(reliefsim.load_scenario(path), flows).area_pa_m3_s > 0.0
+    True
+    >>> off = {"valve.friction_static": "0 N", "valve.friction_kinetic": "0 N"}
+    >>> hysteresis_loop(reliefsim.load_scenario(path, off), flows).area_pa_m3_s
+    0.0
+    """
+    q = np.unique(np.asarray(flows, float))
+    up = static_characteristic(scenario, q, "up")
+    down = static_characteristic(scenario, q, "down")
+    dp = up.pressure - down.pressure
+    area = float(np.sum(0.5 * (dp[1:] + dp[:-1]) * np.diff(q))) if len(q) > 1 else 0.0
+    return HysteresisLoop(up, down, area)
+
+
+from . import static_types as _types  # noqa: E402  (it builds on OperatingPoint)

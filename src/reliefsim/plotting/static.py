@@ -24,7 +24,7 @@ def _pyplot():
 
 
 def plot_static(char, path, units: str = "us", cracking_pressure: float | None = None,
-                title: str = "") -> Path:
+                title: str = "", label: str = "steady operating points", others=()) -> Path:
     """Write a two-panel PNG: p against Q, and p against x.
 
     Parameters
@@ -35,6 +35,10 @@ def plot_static(char, path, units: str = "us", cracking_pressure: float | None =
     units : "us" or "si"
     cracking_pressure : float, optional
         [Pa], drawn as a dashed line.
+    label : str
+        Legend entry of ``char``.
+    others : sequence of (label, StaticCharacteristic)
+        More curves on both panels (a differential valve's closing branch).
     """
     plt = _pyplot()
     fp, fq, fx = si_factor("pressure", units), si_factor("flow", units), si_factor("length", units)
@@ -43,14 +47,17 @@ def plot_static(char, path, units: str = "us", cracking_pressure: float | None =
         lp, lq, lx = "bar", "L/min", "mm"
     else:
         lp, lq, lx = unit_label("pressure", units), unit_label("flow", units), unit_label("length", units)
-    q, p, x = np.asarray(char.flow) * fq, np.asarray(char.pressure) * fp, np.asarray(char.lift) * fx
-    stop = np.asarray(char.stop_limited, bool)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.2))
-    ax1.plot(q, p, "-", color="C0", label="steady operating points")
-    ax2.plot(x, p, "-", color="C0")
-    if stop.any():
-        ax1.plot(q[stop], p[stop], "x", color="C3", label="stop-limited (x = x_max)")
-        ax2.plot(x[stop], p[stop], "x", color="C3")
+    marked = False
+    for i, (name, ch) in enumerate([(label, char), *others]):
+        q, p, x = np.asarray(ch.flow) * fq, np.asarray(ch.pressure) * fp, np.asarray(ch.lift) * fx
+        stop = np.asarray(ch.stop_limited, bool)
+        ax1.plot(q, p, "-", color=f"C{i}", label=name)
+        ax2.plot(x, p, "-", color=f"C{i}")
+        if stop.any():
+            ax1.plot(q[stop], p[stop], "x", color="C3", label=None if marked else "stop-limited (x = x_max)")
+            ax2.plot(x[stop], p[stop], "x", color="C3")
+            marked = True
     if cracking_pressure is not None:
         for ax in (ax1, ax2):
             ax.axhline(cracking_pressure * fp, ls="--", color="0.5", lw=1, label="cracking pressure")
