@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 import reliefsim
-from helpers import GPM, INCH, LBF, PSI, spring_mass_doc
+from helpers import GPM, INCH, PSI, spring_mass_doc
 
 
 def test_closed_valve_pressure_rises_at_q_beta_over_v(run1_doc):

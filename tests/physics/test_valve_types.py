@@ -1,12 +1,11 @@
 """Differential (stick–slip friction) and pilot-operated valves."""
 
-import copy
 import math
 
 import pytest
 
 import reliefsim
-from helpers import GPM, INCH, LBF, PSI, SCENARIOS
+from helpers import INCH, LBF, SCENARIOS
 from reliefsim.errors import InputError
 
 

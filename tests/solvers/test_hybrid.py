@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 import reliefsim
-from helpers import INCH, PSI, spring_mass_doc
+from helpers import INCH, spring_mass_doc
 from reliefsim.circuit import Profile
 from reliefsim.physics.forces import flow_force
 from reliefsim.physics.orifice import orifice_flow

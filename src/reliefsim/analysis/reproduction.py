@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 import re
 from dataclasses import dataclass
 from importlib.resources import files
@@ -24,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..solvers.legacy import (FIG28, GPM, INCH, LBF, PSI, RUN1A, RUN3, LegacyResult, Variant, run_legacy,
+from ..solvers.legacy import (FIG28, RUN1A, RUN3, LegacyResult, Variant, run_legacy,
                               variant_dict)
 
 #: table columns: CSV name -> (legacy table key, label, unit)
@@ -338,175 +337,8 @@ def reproduce_tables(scenarios: str | Path | None = None, keys=None) -> tuple[di
 
 
 # ---------------------------------------------------------------- legacy beside exact
-def legacy_static_point(inp) -> dict[str, float]:
-    """The legacy program's own steady point: AREA·P = FMTG + RATE·X and
-    CFLOW·ARFLO(X)·sqrt(P) = PUMP (eqs. 39–40 with ACC = 0, P = PMTG), thesis units."""
-    from scipy.optimize import brentq
-
-    def gap(x):
-        p = (inp.FMTG + inp.RATE * x) / inp.AREA
-        return inp.CFLOW * (inp.C2 * x * x + inp.C1 * x) * math.sqrt(p) - inp.PUMP
-
-    x = brentq(gap, 1e-12, inp.XMAX)
-    return {"lift_in": x, "pressure_psi": (inp.FMTG + inp.RATE * x) / inp.AREA}
-
-
-def _settles(sc, c: float, duration: float) -> tuple[bool, Any]:
-    from ..simulation import simulate
-
-    res = simulate(sc, valve__damping=f"{c!r} N*s/m", simulation__duration=f"{duration!r} s")
-    s = res.series
-    t, x = s["time"], s["lift"]
-    late = t >= 0.5 * duration
-    impacts_late = [e for e in res.events if e.kind.endswith("impact") and e.time >= 0.5 * duration]
-    end = t >= 0.9 * duration
-    xr = float(x[end].max() - x[end].min()) if end.any() else math.inf
-    xm = float(np.mean(x[end])) if end.any() else 0.0
-    ok = bool(late.any()) and not impacts_late and xm > 0 and xr <= 0.02 * xm
-    return ok, res
-
-
-def damping_to_settle(sc, duration: float = 0.2, hi: float = 200.0, rel: float = 0.02) -> float:
-    """Smallest viscous damping [N·s/m] for which the exact run settles.
-
-    *Settles*: within ``duration`` of the Run 1 transient, no impacts in its
-    second half, and the lift range over its last 10 % at most 2 % of the
-    mean lift there. Found by bisection to ``rel``.
-    """
-    lo = 0.0
-    if _settles(sc, lo, duration)[0]:
-        return 0.0
-    if not _settles(sc, hi, duration)[0]:
-        return math.nan
-    while hi - lo > rel * hi:
-        mid = 0.5 * (lo + hi)
-        if _settles(sc, mid, duration)[0]:
-            hi = mid
-        else:
-            lo = mid
-    return hi
-
-
-def flow_factors(inp, fluid_weight_density_lb_in3: float = 0.031, g: float = 386.4, cd: float = 0.6) -> dict:
-    """The printed flow's factor 24.12 against the consistent ones [GPM per in²·sqrt(psi)]."""
-    sqrt_2g_gamma = math.sqrt(2 * g / fluid_weight_density_lb_in3)
-    return {
-        "printed_factor": inp.CGPM,
-        "program_consistent_factor": inp.CFLOW * 60.0 / 231.0,
-        "cd_sqrt_2g_gamma": cd * sqrt_2g_gamma,
-        "thesis_consistent_factor": cd * sqrt_2g_gamma * 60.0 / 231.0,
-    }
-
-
-def legacy_vs_exact(scenarios: str | Path | None = None, legacy: LegacyResult | None = None,
-                    settle_duration: float = 0.2) -> tuple[dict, dict]:
-    """Run 1 by the legacy program and by the exact solver, with the differences in numbers.
-
-    Returns
-    -------
-    (dict, dict)
-        The numbers (thesis units where the thesis gives them), and the runs
-        for plotting: ``legacy``, ``exact`` (undamped), ``damped``.
-    """
-    from ..scenario.loader import load_scenario
-    from ..simulation import simulate
-
-    path = scenario_dir(scenarios) / "thesis-run1.toml"
-    sc = load_scenario(path)
-    leg = legacy if legacy is not None else run_legacy(sc, "eq43", FIG28)
-    inp = leg.inputs
-    tab = leg.table
-    out: dict[str, Any] = {}
-
-    # 1. the velocity that stays at 33.76 in/s while the lift does not move
-    n = len(leg)
-    last = slice(int(0.5 * n), n)
-    xe = tab["XE"][last]
-    out["velocity"] = {
-        "final_velocity_in_s": float(tab["VEL"][-1]),
-        "final_lift_in": float(tab["XE"][-1]),
-        "lift_change_last_half_in": float(xe.max() - xe.min()),
-        "time_window_s": [float(tab["T"][last][0]), float(tab["T"][-1])],
-        "lift_rate_last_half_in_s": float((xe[-1] - xe[0]) / (tab["T"][-1] - tab["T"][last][0])),
-        "final_S_in": float(tab["S"][-1]),
-        "S_minus_XE_in": float(tab["S"][-1] - tab["XE"][-1]),
-        "tolerance_in": inp.TOL,
-        "final_acceleration_in_s2": float(tab["ACC"][-1]),
-    }
-    # 2. the flow factor
-    ff = flow_factors(inp)
-    q_printed = float(tab["Q"][-1])
-    out["flow"] = dict(ff, final_printed_flow_gpm=q_printed,
-                       pump_flow_gpm=inp.PUMP * 60.0 / 231.0,
-                       final_flow_with_program_factor_gpm=q_printed * ff["program_consistent_factor"] / inp.CGPM,
-                       final_flow_with_thesis_factor_gpm=q_printed * ff["thesis_consistent_factor"] / inp.CGPM,
-                       printed_factor_low_by=1.0 - inp.CGPM / ff["program_consistent_factor"])
-    # 3. the exact solver, undamped and damped
-    exact = simulate(sc, simulation__output_step="0.05 ms")
-    es = exact.summary
-    t = exact.series["time"]
-    win = t >= 0.7 * t[-1]
-    out["exact_undamped"] = {
-        "regime": es.get("regime"), "impacts": es.get("impacts"), "seat_impacts": es.get("seat_impacts"),
-        "stop_impacts": es.get("stop_impacts"),
-        "first_impact_time_s": es.get("first_impact_time_s"),
-        "peak_pressure_psi": es["peak_pressure_pa"] / PSI,
-        "final_window_pressure_psi": [float(exact.series["pressure"][win].min() / PSI),
-                                      float(exact.series["pressure"][win].max() / PSI)],
-        "final_window_lift_in": [float(exact.series["lift"][win].min() / INCH),
-                                 float(exact.series["lift"][win].max() / INCH)],
-        "dominant_frequency_hz": es.get("dominant_frequency_hz"),
-        "legacy_peak_pressure_psi": float(tab["P"].max()),
-    }
-    c_min = damping_to_settle(sc, settle_duration)
-    c_ref = 2.0 * c_min if c_min > 0 else c_min
-    damped = simulate(sc, valve__damping=f"{c_ref!r} N*s/m", simulation__duration="0.3 s",
-                      simulation__output_step="0.05 ms")
-    ds = damped.summary
-    out["exact_damped"] = {
-        "settle_definition": (f"no impacts in the second half of a {settle_duration:g} s run and a lift range "
-                              "over its last 10 % of at most 2 % of the mean lift"),
-        "damping_to_settle_n_s_m": c_min,
-        "damping_to_settle_lbf_s_in": c_min / (LBF / INCH),
-        "damping_used_n_s_m": c_ref,
-        "damping_used_lbf_s_in": c_ref / (LBF / INCH),
-        "damping_ratio_used": c_ref / (2 * math.sqrt(sc.valve.spring_rate * sc.valve.mass)),
-        "regime": ds.get("regime"),
-        "final_pressure_psi": ds["final_pressure_pa"] / PSI,
-        "final_lift_in": ds["final_lift_m"] / INCH,
-        "final_flow_gpm": ds["final_valve_flow_m3_s"] / GPM,
-        "peak_pressure_psi": ds["peak_pressure_pa"] / PSI,
-        "thesis_pressure_psi": 766.81, "thesis_lift_in": 0.0342,
-    }
-    try:  # the linear stability threshold, if issue 4's analysis is available
-        from .stability import analyze
-
-        c_lin = analyze(sc).critical_damping_n_s_m
-        out["exact_damped"]["linear_critical_damping_n_s_m"] = c_lin
-        out["exact_damped"]["linear_critical_damping_lbf_s_in"] = (c_lin / (LBF / INCH)) if c_lin else None
-    except Exception:  # pragma: no cover - optional
-        pass
-    lsp = legacy_static_point(inp)
-    out["static"] = {
-        "legacy_program_point": lsp,
-        "legacy_run_final": {"pressure_psi": float(tab["P"][-1]), "lift_in": float(tab["XE"][-1])},
-        "exact_model_point": _exact_static(sc),
-        "area_coefficient_program": inp.C2, "area_coefficient_eq13": sc.valve.flow_area.c2,
-        "flow_constant_program": inp.CFLOW,
-        "flow_constant_exact_us": sc.valve.discharge_coefficient * math.sqrt(2.0 / sc.fluid.density)
-        * math.sqrt(PSI) / INCH,
-    }
-    runs = {"legacy": leg, "exact": exact, "damped": damped}
-    return out, runs
-
-
-def _exact_static(sc) -> dict[str, float]:
-    """Exact model's steady point at the pump flow (own force and flow balance)."""
-    from ..analysis.bench import static_point
-
-    x, p = static_point(sc, sc.circuit.pump.value)
-    return {"lift_in": x / INCH, "pressure_psi": p / PSI}
-
+from .legacy_exact import (damping_to_settle, flow_factors, legacy_static_point,  # noqa: E402,F401
+                           legacy_vs_exact)
 
 # ---------------------------------------------------------------- report
 def run_reproduction(scenarios: str | Path | None = None, exact: bool = True) -> tuple[dict, dict]:
@@ -527,131 +359,23 @@ def run_reproduction(scenarios: str | Path | None = None, exact: bool = True) ->
     return report, extra
 
 
-def _f(x, nd=4):
-    if x is None:
-        return "—"
-    if isinstance(x, float) and not math.isfinite(x):
-        return "n/a"
-    return f"{x:.{nd}g}" if isinstance(x, float) else str(x)
 
 
 def to_markdown(report: dict) -> str:
-    """``reproduction.md`` from the report dict."""
-    L = ["# Reproduction of the thesis's computer runs", ""]
-    L.append("Each table is rerun with the program of fig. 28 (Tables 4 and 7: a reconstructed version) and "
-             "compared cell by cell. Printing tolerances: travel and flow area ±0.0001 in/in², velocity "
-             "±0.01 in/s, acceleration ±0.2 % or ±2 in/s² (the larger), pressure ±0.1 psi, flow ±0.002 GPM. "
-             "A cell outside them is a *transcription error* if `data/thesis/NOTES.md` lists it and the "
-             "program gives the value listed there, otherwise a *mismatch*.")
-    L.append("")
-    L.append("| table | run | velocity | program | rows | cells outside tol. | transcription errors | mismatches "
-             "(reading as one-digit misprints) | rows without mismatch | accepted |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|")
-    for k, c in report["tables"].items():
-        acc = ("yes" if c["accepted"] else "**no**") if c["acceptance_applies"] else "(reconstruction)"
-        L.append(f"| {c['table']} | {c['run']} | {c['velocity']} | {c['variant_text']} | {c['rows']} | "
-                 f"{c['cells_outside_tolerance']} | {c['transcription_errors']} | {c['mismatches']} "
-                 f"({c['mismatches_reading_as_misprints']}) | "
-                 f"{c['rows_fully_matching']} | {acc} |")
-    L.append("")
-    L.append(f"Acceptance (Tables 3, 5, 6 within tolerance except listed transcription errors): "
-             f"**{'met' if report['acceptance_met'] else 'NOT met'}**.")
-    for k, c in report["tables"].items():
-        L += ["", f"## Table {c['table']}: {c['run']} ({c['velocity']}; {c['note']})", ""]
-        L.append("| column | largest deviation | at t [s] | largest outside listed errors | outside tol. "
-                 "| transcription | mismatch |")
-        L.append("|---|---|---|---|---|---|---|")
-        for col, i in c["columns"].items():
-            L.append(f"| {i['label']} [{i['unit']}] | {i['max_abs_deviation']:.4g} | {i['max_at_time_s']:.4f} | "
-                     f"{i['max_abs_deviation_unlisted']:.4g} | {i['outside_tolerance']} | "
-                     f"{i['transcription_errors']} | {i['mismatches']} |")
-        shown = [x for x in c["cells"] if x["classification"] != MISMATCH] + \
-            [x for x in c["cells"] if x["classification"] == MISMATCH][:25]
-        if shown:
-            L += ["", "| t [s] | column | printed | computed | deviation | classification | note |",
-                  "|---|---|---|---|---|---|---|"]
-            for x in sorted(shown, key=lambda x: (x["time_s"], x["column"])):
-                note = x.get("misread_hint", "")
-                note = f"reads as a misprint, {note}" if note else ""
-                L.append(f"| {x['time_s']:.4f} | {COLUMN_INFO[x['column']][1]} | {x['printed']:g} | "
-                         f"{x['computed']:.6g} | {x['deviation']:+.4g} | {x['classification']} | {note} |")
-            nm = c["mismatches"] - len([x for x in shown if x["classification"] == MISMATCH])
-            if nm > 0:
-                L.append(f"| … | | | | | {nm} more mismatches in reproduction.json | |")
-    lve = report.get("legacy_vs_exact")
-    if lve:
-        v, fl, ex, dm, st = lve["velocity"], lve["flow"], lve["exact_undamped"], lve["exact_damped"], lve["static"]
-        L += ["", "## Legacy beside exact (Run 1)", ""]
-        L.append(f"**Velocity that does not stop.** Over t = {v['time_window_s'][0]:.3f}–{v['time_window_s'][1]:.3f} s "
-                 f"the legacy lift changes by {v['lift_change_last_half_in']:.2g} in (it stays at "
-                 f"{v['final_lift_in']:.4f} in) while the printed velocity stays at {v['final_velocity_in_s']:.4f} in/s. "
-                 f"Eq. 43 only adds ACC·DT, and ACC has been positive through the opening, so VEL never comes "
-                 f"down. The lift nevertheless holds, because the program compares the displacement of the step, "
-                 f"S = VEL·DT + ACC·DT²/2 = {v['final_S_in']:.5f} in, with the absolute position XE = "
-                 f"{v['final_lift_in']:.5f} in: |S − XE| = {abs(v['S_minus_XE_in']):.5f} in is inside the "
-                 f".001 in tolerance, so the same XE is accepted step after step. The steady state of the "
-                 f"program is VEL·DT ≈ XE, not VEL = 0. The exact solver's velocity is the derivative of its lift.")
-        L.append("")
-        L.append(f"**Printed flow.** The program prints Q = {fl['printed_factor']}·ARFLO·sqrt(P) GPM. With its "
-                 f"own B-constant 94.9 the consistent factor is 94.9·60/231 = {fl['program_consistent_factor']:.4f}; "
-                 f"with C_d·sqrt(2g/γ) = {fl['cd_sqrt_2g_gamma']:.2f} it is {fl['thesis_consistent_factor']:.4f}. "
-                 f"24.12 is {100 * fl['printed_factor_low_by']:.2f} % low. The steady printed flow "
-                 f"{fl['final_printed_flow_gpm']:.4f} GPM becomes {fl['final_flow_with_program_factor_gpm']:.3f} GPM "
-                 f"with the consistent factor: the pump's {fl['pump_flow_gpm']:.2f} GPM, as continuity requires at "
-                 f"constant pressure. The 19.57 GPM of the thesis is an artefact of the factor.")
-        L.append("")
-        L.append(f"**Exact solver, undamped.** At the same parameters (eq. 13's .68, C_d = 0.6, ρ from "
-                 f"0.031 lb/in³, V/β = 462/225000) the undamped valve does not settle: regime "
-                 f"*{ex['regime']}*, {ex['impacts']} seat impacts in 60 ms (first at "
-                 f"{_f(ex['first_impact_time_s'])} s), peak {ex['peak_pressure_psi']:.1f} psi (legacy "
-                 f"{ex['legacy_peak_pressure_psi']:.2f}); over the last 30 % the pressure swings "
-                 f"{ex['final_window_pressure_psi'][0]:.1f}–{ex['final_window_pressure_psi'][1]:.1f} psi and the "
-                 f"lift {ex['final_window_lift_in'][0]:.4f}–{ex['final_window_lift_in'][1]:.4f} in. The legacy "
-                 f"program does not integrate the mass–spring dynamics (its position follows S = VEL·DT + …, "
-                 f"compared with the absolute XE), so its smooth approach says nothing about the valve's "
-                 f"stability.")
-        L.append("")
-        L.append(f"**Damping needed.** The exact run settles ({dm['settle_definition']}) from "
-                 f"c = {dm['damping_to_settle_lbf_s_in']:.4f} lbf·s/in ({dm['damping_to_settle_n_s_m']:.3g} N·s/m)"
-                 + (f"; the linearised model (`reliefsim stability`) becomes stable from "
-                    f"{dm['linear_critical_damping_lbf_s_in']:.4f} lbf·s/in"
-                    if dm.get("linear_critical_damping_lbf_s_in") else "") + ". "
-                 f"With twice that, c = {dm['damping_used_lbf_s_in']:.4f} lbf·s/in (damping ratio "
-                 f"{dm['damping_ratio_used']:.3f}), it reaches {dm['final_pressure_psi']:.2f} psi and "
-                 f"{dm['final_lift_in']:.4f} in at {dm['final_flow_gpm']:.2f} GPM after 0.3 s, against the "
-                 f"thesis's 766.81 psi and 0.0342 in.")
-        L.append("")
-        ep, lp = st["exact_model_point"], st["legacy_program_point"]
-        L.append(f"**Steady points.** The legacy program's own static balance (.66, 94.9) gives "
-                 f"{lp['pressure_psi']:.2f} psi at {lp['lift_in']:.5f} in, and Run 1 ends at "
-                 f"{st['legacy_run_final']['pressure_psi']:.2f} psi, {st['legacy_run_final']['lift_in']:.4f} in. "
-                 f"The exact model's (.68, C_d·sqrt(2/ρ) = {st['flow_constant_exact_us']:.2f} in US units) gives "
-                 f"{ep['pressure_psi']:.2f} psi at {ep['lift_in']:.5f} in. The difference is the flow-area "
-                 f"coefficient and the flow constant, not the dynamics.")
-    return "\n".join(L) + "\n"
+    """``reproduction.md`` from the report dict (:mod:`.reproduction_report`)."""
+    from .reproduction_report import to_markdown as _to_markdown
 
-
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
+    return _to_markdown(report)
 
 
 def write_report(report: dict, outdir: Path) -> list[Path]:
-    import json
+    """Write ``reproduction.md`` and ``reproduction.json`` to ``outdir``."""
+    from .reproduction_report import write_report as _write_report
 
-    outdir = Path(outdir)
-    md = outdir / "reproduction.md"
-    md.write_text(to_markdown(report))
-    js = outdir / "reproduction.json"
-    js.write_text(json.dumps(_clean(report), indent=1))
-    return [md, js]
+    return _write_report(report, outdir)
+
+
+def _clean(obj):
+    from .reproduction_report import _clean as _c
+
+    return _c(obj)

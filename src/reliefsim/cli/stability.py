@@ -149,7 +149,7 @@ def format_report(sc, rep: dict, units: str = "us") -> str:
         lines.append(f"    {name:<16}{f(off):>22} {f(on):>22}")
     table = rep.get("critical_damping_table") or []
     if table:
-        lines.append(f"  c_crit(Q) [N·s/m] and Hopf frequency [Hz], flow force off | on")
+        lines.append("  c_crit(Q) [N·s/m] and Hopf frequency [Hz], flow force off | on")
         lines.append(f"    {'Q [' + lq + ']':>12} {'c_crit off':>12} {'f_H off':>9} {'c_crit on':>12} {'f_H on':>9}")
         for r in table:
             def cell(tag):

@@ -82,7 +82,7 @@ def flatten(doc: Mapping, prefix: str = "", source: str | None = None) -> dict[s
                 flat.update(flatten(v, key + ".", source))
                 continue
             if key in BY_KEY:
-                raise InputError(key, dict(v), f"expected a value, got a table", source)
+                raise InputError(key, dict(v), "expected a value, got a table", source)
             raise InputError(key, MISSING, "unknown section" + _suggest(key), source)
         if key not in BY_KEY:
             if key in SECTIONS:

@@ -50,7 +50,6 @@ def load_base(spec: SweepSpec):
     ``spring_deflection``, ``cracking_pressure``) drops the base's other way.
     """
     import copy
-    import tomllib
 
     from ..scenario.loader import load_scenario
 
