@@ -84,14 +84,24 @@ def build_report(sc, out: Path, units: str = "us", flow_max: float | None = None
     direct = sc.valve.type == "direct"
     rated = sc.circuit.pump.value
     blocks.append(Block("h2", "Static characteristic"))
-    if direct and (rated > 0 or flow_max):
+    friction = getattr(sc.valve, "friction_kinetic", 0.0) > 0.0 or getattr(sc.valve, "friction_static", 0.0) > 0.0
+    branch = "up" if friction else None
+    if rated > 0 or flow_max:
         q_max = flow_max or 1.5 * rated
         flows = np.linspace(0.0, q_max, points)
-        st = static_summary(sc, rated if rated > 0 else q_max)
+        st = static_summary(sc, rated if rated > 0 else q_max, branch)
         q_stop = st["stop_flow_m3_s"]
         plot_flows = np.union1d(flows, [q_stop]) if q_stop is not None and 0 < q_stop < q_max else flows
-        char = static_characteristic(sc, plot_flows)
-        plot_static(char, out / "static.png", units, st["cracking_pressure_pa"], f"{sc.name}: static characteristic")
+        char = static_characteristic(sc, plot_flows, branch)
+        others = ()
+        if friction:
+            from ..analysis.static import hysteresis_loop
+
+            loop = hysteresis_loop(sc, plot_flows)
+            others = (("closing (down in flow)", loop.down),)
+            key["hysteresis_loop_area_w"] = loop.area_pa_m3_s
+        plot_static(char, out / "static.png", units, st["cracking_pressure_pa"], f"{sc.name}: static characteristic",
+                    label="opening (up in flow)" if friction else "steady operating points", others=others)
         key["static"] = st
         rows = [["cracking pressure", _both(st["cracking_pressure_pa"], "pressure")],
                 ["rated flow", _both(st["rated_flow_m3_s"], "flow")],
@@ -100,6 +110,9 @@ def build_report(sc, out: Path, units: str = "us", flow_max: float | None = None
                 ["pressure override", f"{_both(st['override_pa'], 'pressure')}, "
                                       f"{_g(st['override_percent'], '.3g')} % of cracking"],
                 ["poppet reaches the stop at", _both(q_stop, "flow") if q_stop is not None else "never"]]
+        if friction:
+            rows.append(["hysteresis loop area ∮p dQ (o-ring friction)", f"{_g(key['hysteresis_loop_area_w'])} W"])
+            rows[0][0] = "breakaway pressure (opening branch)"
         blocks.append(Block("table", header=["quantity", "value"], rows=rows))
         if st["rated_stop_limited"]:
             blocks.append(Block("p", "**No free operating point exists at the rated flow**: the valve cannot pass it "
@@ -108,8 +121,7 @@ def build_report(sc, out: Path, units: str = "us", flow_max: float | None = None
         blocks.append(Block("img", "Pressure against flow and against lift (thesis figs. 6, 30, 33); "
                                    "crosses: stop-limited points.", path="static.png"))
     else:
-        blocks.append(Block("p", "Not available: " + ("the analytic characteristic covers direct valves."
-                                                      if not direct else "the scenario has no pump flow.")))
+        blocks.append(Block("p", "Not available: the scenario has no pump flow."))
 
     # ---------------------------------------------------------------- stability
     blocks.append(Block("h2", "Linear stability"))

@@ -88,10 +88,15 @@ def operating_point(model, flow: float) -> PilotOperatingPoint:
         return q_main + q_pilot + q_load - flow
 
     p_crack = v.cracking_pressure(pt)
-    lo = pt
-    if total(p_crack) >= 0.0:          # the load orifice alone passes Q below cracking
-        lo_p = brentq(lambda p: model.flows(math.inf, 0.0, 0.0, p, p)[3] - flow, pt, p_crack)
-        return PilotOperatingPoint(flow, lo_p, lo_p, 0.0, 0.0, 0.0, 0.0, flow, False, True)
+    if total(p_crack) >= 0.0:
+        # closed: the load orifice alone passes Q at or below cracking; with no load
+        # (or Q = 0) the valve sits at its cracking point, as a direct valve does
+        load_at = lambda p: model.flows(math.inf, 0.0, 0.0, p, p)[3]  # noqa: E731
+        if flow > 0.0 and load_at(p_crack) > 0.0:
+            p0 = brentq(lambda p: load_at(p) - flow, pt, p_crack)
+        else:
+            p0 = p_crack
+        return PilotOperatingPoint(flow, p0, p0, 0.0, 0.0, 0.0, 0.0, load_at(p0), False, True)
     lo = p_crack
     hi = p_crack * 1.01 + 1e5
     while total(hi) < 0.0:
