@@ -53,3 +53,15 @@ def test_check_prints_both_unit_systems(scenarios_dir, capsys):
     out = capsys.readouterr().out
     assert "valid (direct valve)" in out
     assert "180 bar" in out and "2610.68 psi" in out       # cracking pressure, as given and in US units
+
+
+def test_unstable_run_names_the_damping_that_would_stabilise_it(tmp_path, scenarios_dir, capsys):
+    import reliefsim
+    from reliefsim.analysis.stability import analyze
+
+    assert main(["run", str(scenarios_dir / "thesis-run1.toml"), "-o", str(tmp_path), "--no-plot", "--no-table",
+                 "--units", "us"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    c = analyze(reliefsim.load_scenario(scenarios_dir / "thesis-run1.toml")).critical_damping_n_s_m
+    assert "linearly unstable" in out
+    assert f"above {c * 0.0254 / 4.4482216152605:.6g} lbf·s/in" in out

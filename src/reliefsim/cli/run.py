@@ -64,8 +64,29 @@ def print_summary(result, units: str) -> None:
             f"{s['peak_time_s'] * 1e3:.3f} ms   final {p(s['final_pressure_pa'])}, lift "
             f"{fmt(s['final_lift_m'], 'length', units)}   mass balance {s['mass_balance_error']:.1e}")
     if s["regime"] in ("chatter", "irregular", "oscillating"):
-        c.print("[yellow]note:[/] the poppet does not settle. With the given damping the operating point is not "
-                "stable; `reliefsim stability` gives the damping that would stabilise it.")
+        c.print("[yellow]note:[/] the poppet does not settle. " + _stability_hint(result, units))
+
+
+def _stability_hint(result, units: str) -> str:
+    """The linear verdict at the operating point, with the critical damping (direct valves)."""
+    from ..report.parameters import fmt_value
+
+    sc = result.scenario
+    generic = "`reliefsim stability` tells whether the operating point is stable and what damping it needs."
+    if sc is None or sc.valve.type != "direct" or sc.circuit.pump.value <= 0.0:
+        return generic
+    try:
+        from ..analysis.stability import analyze
+
+        st = analyze(sc)
+    except Exception:  # the hint is a courtesy; the run's results stand without it
+        return generic
+    c = st.critical_damping_n_s_m
+    if st.stable or c is None:
+        return "The operating point is linearly stable: the motion is a large-amplitude (nonlinear) cycle. " + generic
+    return (f"The operating point is linearly unstable at this damping ({fmt_value(sc.valve.damping, 'damping', units)}); "
+            f"viscous damping above {fmt_value(c, 'damping', units)} would stabilise it "
+            f"(Hopf frequency {st.hopf_frequency_hz:.4g} Hz; see `reliefsim stability`).")
 
 
 def register(app: typer.Typer) -> None:
