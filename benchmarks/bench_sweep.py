@@ -103,7 +103,8 @@ def main(argv=None) -> int:
           f"(mean {stats[:, 16].mean():.0f} steps/run); {n / best_cpu:,.0f} transients per CPU-second "
           f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     regimes = {r: int((cols['regime'] == r).sum()) for r in sorted(set(cols["regime"]))}
-    print(f"regimes: {regimes}; failed: {int((cols['status'] != 'ok').sum())}")
+    print(f"regimes: {regimes}; failed: {int((cols['status'] != 'ok').sum())}; "
+          f"threading layer {numba.threading_layer()}")
 
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()

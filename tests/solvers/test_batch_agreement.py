@@ -7,6 +7,12 @@ a load orifice, ramp / step / step-decay pump profiles). Both engines run at
 rtol 1e-8. The reference classifies each run; runs it calls ``irregular`` are
 excluded from the impact-count and event-time comparisons (their impact
 sequences are sensitive to round-off), and their number is reported.
+
+The regime window statistics of the kernel are compared with those the
+reference classifier (``reliefsim.analysis.regimes.window_stats``) takes from
+the reference's stored series: the kernel samples the same output grid plus
+event rows, so the sample and event counts, the lift maxima and the final
+mode are equal and the extremes agree to the integration tolerance.
 """
 
 from __future__ import annotations
@@ -30,6 +36,8 @@ RUN1 = ROOT / "scenarios" / "thesis-run1.toml"
 N_PER_FAMILY = 60
 PRESSURE_RTOL = 1e-5
 EVENT_ATOL = 1e-7
+FREQ_RTOL = 1e-4        # dominant frequency, relative
+AMPLITUDE_TOL = 1e-5    # lift amplitude / x_max, pressure amplitude / peak pressure
 
 
 def _family_overrides(family: str, rng: np.random.Generator) -> dict:
@@ -80,11 +88,15 @@ def _family_overrides(family: str, rng: np.random.Generator) -> dict:
                       "circuit.pump.peak_flow": f"{u(25, 40):.6g} gpm",
                       "circuit.pump.time_constant": f"{u(2, 10):.6g} ms"})
         if rng.integers(2):
-            o.update({"circuit.load.area": f"{u(0.001, 0.02):.6g} in^2",
-                      "circuit.load.profile": ["constant", "step", "ramp"][int(rng.integers(3))],
-                      "circuit.load.start_time": f"{u(5, 20):.6g} ms",
-                      "circuit.load.ramp_time": f"{u(1, 10):.6g} ms",
-                      "circuit.load.initial_area": f"{u(0, 0.005):.6g} in^2"})
+            load = {"circuit.load.area": f"{u(0.001, 0.02):.6g} in^2",
+                    "circuit.load.profile": ["constant", "step", "ramp"][int(rng.integers(3))],
+                    "circuit.load.start_time": f"{u(5, 20):.6g} ms",
+                    "circuit.load.ramp_time": f"{u(1, 10):.6g} ms",
+                    "circuit.load.initial_area": f"{u(0, 0.005):.6g} in^2"}
+            if load["circuit.load.profile"] == "constant":   # the loader rejects keys a profile does not use
+                for key in ("circuit.load.start_time", "circuit.load.ramp_time", "circuit.load.initial_area"):
+                    del load[key]
+            o.update(load)
     return o
 
 
@@ -107,6 +119,9 @@ def comparison():
             cases.append((fam, load_scenario(doc, over)))
     scenarios = [sc for _, sc in cases]
     fast = batch.simulate_many(scenarios, events=2000)
+    stats, _ = batch.run_params(batch.pack(scenarios))
+    for f, st in zip(fast, stats):
+        f["_stats"] = st
     ref = []
     for sc in scenarios:
         try:
@@ -169,3 +184,63 @@ def test_regimes_agree_where_not_borderline(comparison):
               if r.summary["regime"] != "irregular" and f["regime"] != r.summary["regime"]]
     print(f"\nregime differences (irregular excluded): {len(differ)} {differ}")
     assert len(differ) <= len(cases) // 50, differ
+
+
+def _comparable(fast, ref):
+    return [(f, r) for f, r in zip(fast, ref)
+            if r.summary["regime"] != "irregular" and f["regime"] == r.summary["regime"]]
+
+
+def test_regime_measures_agree(comparison):
+    cases, fast, ref = comparison
+    dev_f = dev_x = dev_p = 0.0
+    for (fam, sc), f, r in zip(cases, fast, ref):
+        s = r.summary
+        if s["regime"] == "irregular" or f["regime"] != s["regime"]:
+            continue
+        assert f["impact_rate_hz"] == pytest.approx(s["impact_rate_hz"], rel=1e-12, abs=1e-9), sc.given
+        assert f["regime_window_s"] == pytest.approx(s["regime_window_s"], rel=1e-12), sc.given
+        if s["regime"] in ("closed", "pinned", "steady"):
+            assert f["dominant_frequency_hz"] == 0.0 == s["dominant_frequency_hz"], sc.given
+        else:
+            dev_f = max(dev_f, _rel(f["dominant_frequency_hz"], s["dominant_frequency_hz"]))
+        dev_x = max(dev_x, abs(f["lift_amplitude_m"] - s["lift_amplitude_m"]) / sc.valve.max_lift)
+        dev_p = max(dev_p, abs(f["pressure_amplitude_pa"] - s["pressure_amplitude_pa"]) / s["peak_pressure_pa"])
+    print(f"\nregime measures, max deviation: dominant frequency {dev_f:.3g} (relative), lift amplitude "
+          f"{dev_x:.3g} (of x_max), pressure amplitude {dev_p:.3g} (of the peak pressure)")
+    assert dev_f <= FREQ_RTOL
+    assert dev_x <= AMPLITUDE_TOL
+    assert dev_p <= AMPLITUDE_TOL
+
+
+def test_window_statistics_follow_the_reference_samples(comparison):
+    """The kernel's samples are the reference's rows (output grid plus event rows)."""
+    from reliefsim.analysis.regimes import window_stats
+    from reliefsim.solvers import batch_kernel as K
+
+    cases, fast, ref = comparison
+    checked = 0
+    for (fam, sc), f, r in zip(cases, fast, ref):
+        if r.summary["regime"] == "irregular" or f["impacts"] != r.summary["impacts"]:
+            continue
+        ser = r.series
+        main = [e for e in r.events if e.body == "poppet"]
+        w = window_stats(ser["time"], ser["lift"], ser["pressure"], ser["mode"], [e.time for e in main],
+                         [e.kind for e in main], velocity=ser["velocity"])
+        st = f["_stats"]
+        got = (int(st[K.W_NPTS]), int(st[K.W_EVENTS]), int(st[K.W_N_SEAT]), int(st[K.W_N_STOP]),
+               int(st[K.W_NMAX]), st[K.W_MODE] == 1, st[K.W_MODE] == 2, int(st[K.W_PREV_MODE]))
+        want = (w.n_samples, w.n_events, w.seat.count, w.stop.count, w.n_max, w.all_seat, w.all_stop,
+                w.final_mode)
+        assert got == want, (sc.given, got, want)
+        assert st[K.W_T] == w.t_start and st[K.W_TEND] == w.t_end
+        x_tol = AMPLITUDE_TOL * sc.valve.max_lift
+        p_tol = AMPLITUDE_TOL * r.summary["peak_pressure_pa"]
+        assert abs(st[K.W_XMIN] - w.lift_min) <= x_tol and abs(st[K.W_XMAX] - w.lift_max) <= x_tol, sc.given
+        assert abs(st[K.W_PMIN] - w.p_min) <= p_tol and abs(st[K.W_PMAX] - w.p_max) <= p_tol, sc.given
+        if w.n_max:
+            assert abs(st[K.W_TMAX_FIRST] - w.t_first_max) <= 1e-6, sc.given
+            assert abs(st[K.W_TMAX_LAST] - w.t_last_max) <= 1e-6, sc.given
+        checked += 1
+    print(f"\nwindow statistics equal to the reference's on {checked} of {len(cases)} runs")
+    assert checked >= 0.75 * len(cases)

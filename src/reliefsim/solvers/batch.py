@@ -13,8 +13,10 @@ and run by the reference solver instead (:func:`simulate_many` does this
 automatically): the ``table`` flow area, Coulomb friction
 (``valve.friction_static`` / ``friction_kinetic`` > 0) and the valve types
 other than ``direct`` (``differential``, ``pilot``). ``simulation.method`` does not apply: the kernel is always
-Dormand–Prince 5(4); ``simulation.output_step`` does not apply either, as no
-time series is kept.
+Dormand–Prince 5(4); no time series is kept, but the regime statistics
+are taken over the samples of the reference solver's output grid
+(``simulation.output_step``, plus one row at every event), as in
+``docs/regimes.md``.
 
 Typical use::
 
@@ -30,7 +32,7 @@ import time
 
 import numpy as np
 
-N_PAR = 44
+N_PAR = 45
 KIND_NAMES = ("lift-off", "seat impact", "stop impact", "stick", "release")
 STATUS_OK, STATUS_FAILED = "ok", "failed"
 
@@ -70,7 +72,7 @@ def pack_one(sc, window: float = 0.3) -> np.ndarray:
            v.velocity_coefficient, v.stick_velocity, v.laminar_pressure, float(v.displacement_flow),
            f.density, c.volume, f.bulk_modulus, c.tank_pressure, c.initial_pressure) \
         + _profile_fields(c.pump) + load_fields \
-        + (o.duration, o.rtol, o.atol, o.max_step, float(o.max_impacts), window)
+        + (o.duration, o.rtol, o.atol, o.max_step, float(o.max_impacts), window, o.output_step)
     out = np.array(row, dtype=np.float64)
     assert out.size == N_PAR
     return out
@@ -117,8 +119,15 @@ def run_params(params: np.ndarray, events: int = 0, parallel: bool = True):
     n = params.shape[0]
     stats = np.zeros((n, _n_st()))
     logs = np.zeros((n, int(events), 6))
-    if n:
-        (batch_engine.run_batch if parallel else batch_engine.run_serial)(params, stats, logs)
+    if n and parallel:
+        import numba
+
+        # dynamic scheduling in chunks of about 1/32 of a thread's share: the runs differ in cost
+        # (chatter takes more steps), and a static split stalls when one core is busy elsewhere
+        with numba.parallel_chunksize(max(1, n // (32 * numba.get_num_threads()))):
+            batch_engine.run_batch(params, stats, logs)
+    elif n:
+        batch_engine.run_serial(params, stats, logs)
     return stats, logs
 
 

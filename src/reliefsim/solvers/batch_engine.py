@@ -17,11 +17,11 @@ from .batch_kernel import (E1, E3, E4, E5, E6, E7, EV_LIFT_OFF, EV_RELEASE, EV_S
                            EV_STOP_IMPACT, EPS, FAIL_IMPACTS, FAIL_NONFINITE, FAIL_STEP, MAX_FACTOR, MIN_FACTOR,
                            N_PROBES, N_ST, SAFETY, ST_FAIL_T, ST_FIRST_IMP_T, ST_IMPACTS, ST_LIFTOFF_T, ST_MODE,
                            ST_NRHS, ST_PEAK_P, ST_PEAK_T, ST_SEAT_IMP, ST_STATUS, ST_STEPS, ST_STOP_IMP, ST_Y,
-                           W_MODE, W_NMAX, W_N_SEAT, W_N_STOP, W_T, W_TMAX_FIRST, W_TMAX_LAST,
+                           W_LAST_IMP, W_MODE, W_N_SEAT, W_N_STOP, W_PREV_MODE, W_T,
                            _dense, _dense_all, _dense_coeffs, _dp_step, _g, _g_dense, _initial_step, _log,
-                           _root, _rms, _settle, _wimpact, _wpoint)
+                           _root, _rms, _sample, _settle, _wimpact, grid_time)
 from .batch_physics import (ATOL, DURATION, E_SEAT, E_STOP, K_SPRING, LD_CODE, LD_DUR, LD_ON, LD_T0, M,
-                            MAX_IMPACTS, MAX_STEP, P_0, PU_CODE, PU_DUR, PU_T0, RTOL, V_STICK, WINDOW, XMAX,
+                            MAX_IMPACTS, MAX_STEP, OUT_STEP, P_0, PU_CODE, PU_DUR, PU_T0, RTOL, V_STICK, WINDOW, XMAX,
                             FREE, SEAT, STOP, N_WORK, T_LEFT, derivs, prepare_row, state_scales)
 
 
@@ -59,6 +59,8 @@ def run_one(row, st, log):
     st[ST_LIFTOFF_T] = np.nan
     st[ST_FIRST_IMP_T] = np.nan
     st[W_MODE] = -1.0
+    st[W_PREV_MODE] = -1.0
+    st[W_LAST_IMP] = -np.inf
     duration = pr[DURATION]
     rtol = pr[RTOL]
     twin = duration - pr[WINDOW] * duration
@@ -90,7 +92,19 @@ def run_one(row, st, log):
     steps = 0
     nrhs = 0
     status = 0
-    _wpoint(st, 0.0, y[0], y[2], mode)
+    # the reference's output grid: rows j·dt (12 significant digits), j = 0…n_out, and the end time
+    dt = pr[OUT_STEP] if pr[OUT_STEP] > 0.0 else duration
+    n_out = int(math.floor(duration / dt + 1e-9))
+    n_grid = n_out + 1
+    if duration - grid_time(n_out, dt, n_out, duration) > 1e-12 * duration:
+        n_grid += 1
+    t_last_row = grid_time(n_grid - 1, dt, n_out, duration)
+    if t_last_row <= duration:   # the window is measured from the last row, as in the reference
+        twin = t_last_row - pr[WINDOW] * t_last_row
+        st[W_T] = twin
+    _sample(st, 0.0, y[0], y[1], y[2], mode)
+    gj = 1
+    t_grid = grid_time(gj, dt, n_out, duration) if gj < n_grid else np.inf
     mode = _settle(pr, st, log, t, y, mode)
     bi = 0
     while t < duration and status == 0:
@@ -109,7 +123,6 @@ def run_one(row, st, log):
         gold[0] = _g(c0, pr, t, y[0], y[1], y[2], mm)
         gold[1] = _g(c1, pr, t, y[0], y[1], y[2], mm)
         gold[2] = k[0, 2]
-        gold[3] = y[1]
         h_abs = _initial_step(pr, t, y, k, mm, atol, rtol, t_bound, max_step, yt)
         nrhs += 2
         tc = t
@@ -164,7 +177,6 @@ def run_one(row, st, log):
             gnew[0] = _g(c0, pr, t_new, yn[0], yn[1], yn[2], mm)
             gnew[1] = _g(c1, pr, t_new, yn[0], yn[1], yn[2], mm)
             gnew[2] = k[6, 2]
-            gnew[3] = yn[1]
             have_q = False
             t_hit = np.inf
             for s in range(nterm):
@@ -219,42 +231,27 @@ def run_one(row, st, log):
                     tr = _root(4, -1.0, pr, t_old, h, y, q, mm, t_old, t_new)
                 if tr <= t_end:
                     if tr == t_new:
-                        xp, pp = yn[0], yn[2]
+                        pp = yn[2]
                     else:
                         if not have_q:
                             _dense_coeffs(k, q)
                             have_q = True
-                        th = (tr - t_old) / h
-                        xp, pp = _dense(y, h, q, th, 0), _dense(y, h, q, th, 2)
+                        pp = _dense(y, h, q, (tr - t_old) / h, 2)
                     if pp > peak:
                         peak = pp
                         peak_t = tr
-                    _wpoint(st, tr, xp, pp, mm)
-            # lift maxima in the final window: v > 0 crossing to v ≤ 0 in free flight
-            if mm == FREE and t_end >= twin:
-                a = -gold[3]
-                b = -gnew[3]
-                if a < 0.0 <= b:
+            # the output-grid samples in (t_old, t_end], in the step's mode
+            while t_grid <= t_end:
+                if t_grid == t_new:
+                    _sample(st, t_grid, yn[0], yn[1], yn[2], mm)
+                else:
                     if not have_q:
                         _dense_coeffs(k, q)
                         have_q = True
-                    tr = _root(5, -1.0, pr, t_old, h, y, q, mm, t_old, t_new)
-                    if twin <= tr <= t_end:
-                        if st[W_NMAX] == 0.0:
-                            st[W_TMAX_FIRST] = tr
-                        st[W_TMAX_LAST] = tr
-                        st[W_NMAX] += 1.0
-                        if not have_q:
-                            _dense_coeffs(k, q)
-                            have_q = True
-                        th = (tr - t_old) / h
-                        _wpoint(st, tr, _dense(y, h, q, th, 0), _dense(y, h, q, th, 2), mm)
-            if t_old < twin <= t_end:
-                if not have_q:
-                    _dense_coeffs(k, q)
-                    have_q = True
-                th = (twin - t_old) / h
-                _wpoint(st, twin, _dense(y, h, q, th, 0), _dense(y, h, q, th, 2), mm)
+                    th = (t_grid - t_old) / h
+                    _sample(st, t_grid, _dense(y, h, q, th, 0), _dense(y, h, q, th, 1), _dense(y, h, q, th, 2), mm)
+                gj += 1
+                t_grid = grid_time(gj, dt, n_out, duration) if gj < n_grid else np.inf
             if term >= 0:
                 if t_end == t_new:
                     for i in range(6):
@@ -271,7 +268,6 @@ def run_one(row, st, log):
             if yn[2] > peak:
                 peak = yn[2]
                 peak_t = t_new
-            _wpoint(st, t_new, yn[0], yn[2], mm)
             for i in range(6):
                 y[i] = yn[i]
                 k[0, i] = k[6, i]
@@ -293,6 +289,7 @@ def run_one(row, st, log):
         code = c0 if term == 0 else c1
         if code <= 1:
             impacts += 1
+            st[W_LAST_IMP] = t
             vb = y[1]
             if math.isnan(st[ST_FIRST_IMP_T]):
                 st[ST_FIRST_IMP_T] = t
@@ -315,8 +312,10 @@ def run_one(row, st, log):
             else:
                 y[1] = va
                 _log(st, log, t, kind, vb, va, y[0], y[2])
-            if impacts > max_impacts:
+            if impacts > max_impacts:   # as the reference: settle, the event row, then fail
                 status = FAIL_IMPACTS
+                mode = _settle(pr, st, log, t, y, mode)
+                _sample(st, t, y[0], y[1], y[2], mode)
                 break
         else:
             mode = FREE
@@ -327,7 +326,7 @@ def run_one(row, st, log):
             else:
                 _log(st, log, t, EV_RELEASE, 0.0, 0.0, y[0], y[2])
         mode = _settle(pr, st, log, t, y, mode)
-        _wpoint(st, t, y[0], y[2], mode)
+        _sample(st, t, y[0], y[1], y[2], mode)   # the event row
     st[ST_STATUS] = status
     st[ST_FAIL_T] = t
     st[ST_PEAK_P] = peak

@@ -18,7 +18,10 @@ initial step). The dense output is Shampine's quartic interpolant of the
 Dormand–Prince pair.
 
 Per run, the kernel writes one row of summary statistics (layout ``ST_*``)
-and, if asked, the event log. Nothing else is stored.
+and, if asked, the event log. Nothing else is stored. The statistics of the
+regime window (``W_*``, see ``docs/regimes.md``) are taken over the samples
+the reference solver stores: the output grid (every ``output_step``, 12
+significant digits, plus the end time) and one row after every event.
 """
 
 from __future__ import annotations
@@ -28,9 +31,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .batch_physics import (ATOL, DURATION, E_SEAT, E_STOP, F0, K_SPRING, LD_CODE, LD_DUR, LD_ON, LD_T0, M,
-                            MAX_IMPACTS, MAX_STEP, P_0, PU_CODE, PU_DUR, PU_T0, RTOL, V_STICK, WINDOW, XMAX,
-                            FREE, SEAT, STOP, derivs, net_force, pressure_rate, state_scales)
+from .batch_physics import XMAX, FREE, SEAT, STOP, derivs, net_force, pressure_rate
 
 # ------------------------------------------------------------ statistics row
 (ST_STATUS, ST_FAIL_T, ST_PEAK_P, ST_PEAK_T, ST_Y, _Y1, _Y2, _Y3, _Y4, _Y5, ST_MODE, ST_IMPACTS, ST_SEAT_IMP,
@@ -38,9 +39,12 @@ from .batch_physics import (ATOL, DURATION, E_SEAT, E_STOP, F0, K_SPRING, LD_COD
  W_T, W_TEND, W_XMIN, W_XMAX, W_PMIN, W_PMAX, W_NPTS, W_MODE, W_EVENTS,
  W_N_SEAT, W_SEAT_FIRST, W_SEAT_LAST, W_SEAT_MEAN, W_SEAT_M2,
  W_N_STOP, W_STOP_FIRST, W_STOP_LAST, W_STOP_MEAN, W_STOP_M2,
- W_NMAX, W_TMAX_FIRST, W_TMAX_LAST) = range(41)
-N_ST = 41
+ W_NMAX, W_TMAX_FIRST, W_TMAX_LAST,
+ W_PREV_T, W_PREV_V, W_PREV_MODE, W_LAST_IMP) = range(45)
+N_ST = 45
 # per contact, from W_N_SEAT / W_N_STOP: count, first, last, mean interval, Welford M2
+# W_PREV_*: time, velocity and mode of the last sample (W_PREV_MODE is the final mode of the
+# samples, -1 before the first); W_LAST_IMP: time of the last impact (for the lift maxima)
 
 OK, FAIL_IMPACTS, FAIL_STEP, FAIL_NONFINITE = 0, 1, 2, 3
 # event-log kinds (the order of reliefsim.solvers.events.EVENT_KINDS)
@@ -71,7 +75,7 @@ N_PROBES = 32
 EPS = 2.220446049250313e-16
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _rms(err, sc):
     s = 0.0
     for i in range(6):
@@ -148,7 +152,7 @@ def _dense_coeffs(k, q):
             q[i, j] = s
 
 
-@njit("f8(f8[::1], f8, f8[:, ::1], f8, i8)", cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dense(y, h, q, theta, i):
     return y[i] + h * theta * (q[i, 0] + theta * (q[i, 1] + theta * (q[i, 2] + theta * q[i, 3])))
 
@@ -160,7 +164,7 @@ def _dense_all(y, h, q, theta, out):
 
 
 # event functions by code: 0 seat (x), 1 stop (x − x_max), 2 lift-off (F), 3 release (−F), 4 dp/dt, 5 v
-@njit("f8(i8, f8[::1], f8, f8, f8, f8, i8)", cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _g(code, pr, tt, x, v, p, mode):
     if code == 0:
         return x
@@ -281,6 +285,56 @@ def _wpoint(st, t, x, p, mode):
             st[W_MODE] = 3.0    # not the same mode at every sample
     st[W_TEND] = max(st[W_TEND], t)
     st[W_NPTS] += 1.0
+
+
+@njit("void(f8[::1], f8, f8, f8, f8, i8)", cache=True, error_model="numpy")
+def _sample(st, t, x, v, p, mode):
+    """A sample (a row of the reference's output): the window statistics and the lift maxima.
+
+    A lift maximum is a downward zero crossing of the velocity between this
+    sample and the previous one, both free, with no impact in (t_prev, t];
+    its time is interpolated linearly in the velocity (``analysis.regimes.lift_maxima``).
+    """
+    vv = v if mode == FREE else 0.0
+    pm = st[W_PREV_MODE]
+    if pm == FREE and mode == FREE:
+        t0 = st[W_PREV_T]
+        v0 = st[W_PREV_V]
+        if v0 > 0.0 and vv <= 0.0 and t > t0 and not (t0 < st[W_LAST_IMP] <= t):
+            h = t - t0
+            s = v0 / (v0 - vv)
+            tm = t0 + s * h
+            if tm >= st[W_T]:
+                if st[W_NMAX] == 0.0:
+                    st[W_TMAX_FIRST] = tm
+                st[W_TMAX_LAST] = tm
+                st[W_NMAX] += 1.0
+    st[W_PREV_T] = t
+    st[W_PREV_V] = vv
+    st[W_PREV_MODE] = mode
+    _wpoint(st, t, x, p, mode)
+
+
+POW10 = np.array([10.0 ** i for i in range(23)])
+
+
+@njit("f8(f8)", cache=True, error_model="numpy")
+def _round12(v):
+    """``float(f"{v:.12g}")`` for the grid times (v ≥ 0)."""
+    if v == 0.0 or not math.isfinite(v):
+        return v
+    m = 11 - int(math.floor(math.log10(v)))
+    if m < 0 or m > 22:
+        return v
+    return round(v * POW10[m]) / POW10[m]
+
+
+@njit("f8(i8, f8, i8, f8)", cache=True, error_model="numpy")
+def grid_time(j, dt, n_out, duration):
+    """Time of output row j of the reference solver (rows 0…n_out, then the end if it is off the grid)."""
+    if j <= n_out:
+        return _round12(j * dt)
+    return duration
 
 
 @njit("void(f8[::1], f8, i8)", cache=True, error_model="numpy")

@@ -25,14 +25,16 @@ from numba import njit  # noqa: E402
  RHO, VOL, BETA, P_T, P_0,
  PU_CODE, PU_VAL, PU_INI, PU_T0, PU_DUR, PU_TAU, PU_PEAK,
  LD_ON, LD_CD, LD_CODE, LD_VAL, LD_INI, LD_T0, LD_DUR, LD_TAU, LD_PEAK,
- DURATION, RTOL, ATOL, MAX_STEP, MAX_IMPACTS, WINDOW) = range(44)
-N_PAR = 44
+ DURATION, RTOL, ATOL, MAX_STEP, MAX_IMPACTS, WINDOW, OUT_STEP) = range(45)
+N_PAR = 45
+# OUT_STEP: simulation.output_step; the regime statistics are taken over the samples of the
+# reference solver's output grid (rows every output_step, plus one row at every event)
 # derived entries, filled by prepare_row() in the kernel's working copy of a row
 # T_LEFT: the forcing is evaluated at min(t, T_LEFT), the left limit of the current
 # segment's end (as the reference solver does), so that an integrator stage at a
 # breakpoint does not see the next piece of a profile
-SQRT_2_RHO, CAPACITANCE, T_LEFT = 44, 45, 46
-N_WORK = 47
+SQRT_2_RHO, CAPACITANCE, T_LEFT = 45, 46, 47
+N_WORK = 48
 
 PARAM_NAMES = (
     "mass", "spring_rate", "preload", "pressure_area", "discharge_coefficient", "area_c2", "area_c1",
@@ -42,14 +44,14 @@ PARAM_NAMES = (
     "pump_code", "pump_value", "pump_initial", "pump_start", "pump_duration", "pump_tau", "pump_peak",
     "load_on", "load_cd", "load_code", "load_value", "load_initial", "load_start", "load_duration",
     "load_tau", "load_peak",
-    "duration", "rtol", "atol", "max_step", "max_impacts", "window",
+    "duration", "rtol", "atol", "max_step", "max_impacts", "window", "output_step",
 )
 assert len(PARAM_NAMES) == N_PAR
 
 FREE, SEAT, STOP = 0, 1, 2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def profile(code, value, initial, start, duration, tau, peak, t):
     """:class:`reliefsim.circuit.Profile` by its integer code."""
     if code == 0.0:
@@ -68,7 +70,7 @@ def profile(code, value, initial, start, duration, tau, peak, t):
     return value + (peak - value) * math.exp(-(t - start) / tau)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def pump_flow(pr, t):
     t = min(t, pr[T_LEFT])
     return profile(pr[PU_CODE], pr[PU_VAL], pr[PU_INI], pr[PU_T0], pr[PU_DUR], pr[PU_TAU], pr[PU_PEAK], t)
@@ -84,7 +86,7 @@ def prepare_row(pr, out):
     out[T_LEFT] = math.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def orifice(cd, area, dp, sqrt_2_rho, p_lam):
     """:func:`reliefsim.physics.orifice.orifice_flow`, with sqrt(2/ρ) given."""
     k = cd * area * sqrt_2_rho
@@ -96,19 +98,19 @@ def orifice(cd, area, dp, sqrt_2_rho, p_lam):
     return -k * math.sqrt(-dp)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def flow_area(pr, x):
     if x <= 0.0:
         return 0.0
     return (pr[C2] * x + pr[C1]) * x
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def valve_flow(pr, x, p):
     return orifice(pr[CD], flow_area(pr, x), p - pr[P_T], pr[SQRT_2_RHO], pr[P_LAM])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def load_flow(pr, t, p):
     if pr[LD_ON] == 0.0:
         return 0.0
@@ -117,7 +119,7 @@ def load_flow(pr, t, p):
     return orifice(pr[LD_CD], a, p - pr[P_T], pr[SQRT_2_RHO], pr[P_LAM])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def net_force(pr, x, v, p):
     """Force on the poppet without contact reactions [N], + opens."""
     dp = p - pr[P_T]
@@ -129,7 +131,7 @@ def net_force(pr, x, v, p):
     return f
 
 
-@njit("void(f8[::1], f8, f8[::1], i8, f8[:, ::1], i8)", cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def derivs(pr, t, y, mode, out, r):
     """dy/dt of y = [x, v, p, pumped, valve, load volumes] in contact ``mode``, into ``out[r]``."""
     x = y[0]
@@ -154,7 +156,7 @@ def derivs(pr, t, y, mode, out, r):
     out[r, 5] = q_load
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def pressure_rate(pr, t, x, v, p, mode):
     q = pump_flow(pr, t) - valve_flow(pr, x, p) - load_flow(pr, t, p)
     if pr[DISP] != 0.0 and mode == FREE:

@@ -2,10 +2,12 @@
 
 This is :func:`reliefsim.analysis.regimes.classify_stats` (the specification
 in ``docs/regimes.md``) vectorised over the runs of a batch. The kernel's
-samples are its integration steps, plus the event states, the located
-pressure and lift maxima and the state at the start of the window; its lift
-maxima are the exact roots of v on the dense output, in free flight, with no
-impact in between (a step ends at every impact).
+samples are the rows the reference solver stores: its output grid (every
+``simulation.output_step``) plus one row after every event; its lift maxima
+are the downward velocity zero crossings between consecutive free samples
+with no impact between them, timed by linear interpolation, as in
+:func:`reliefsim.analysis.regimes.lift_maxima`. ``final_mode`` is the mode of
+the last sample.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ def classify_stats(params: np.ndarray, stats: np.ndarray) -> dict:
     quiet = st[:, K.W_EVENTS] == 0
     all_seat = samples & (st[:, K.W_MODE] == 1)
     all_stop = samples & (st[:, K.W_MODE] == 2)
-    final = st[:, K.ST_MODE]
+    final = st[:, K.W_PREV_MODE]
     nmax = st[:, K.W_NMAX]
     dt_max = st[:, K.W_TMAX_LAST] - st[:, K.W_TMAX_FIRST]
     has_f = (nmax >= 2) & (dt_max > 0)
