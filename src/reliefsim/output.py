@@ -82,16 +82,37 @@ def write_summary(summary: dict, path: Path) -> None:
     path.write_text(json.dumps(_clean(summary), indent=2) + "\n")
 
 
-def write_all(result, outdir: Path, units: str = "si", plot: bool = True) -> list[Path]:
-    """Write the four result files; the summary is written even if the plot fails."""
+def write_all(result, outdir: Path, units: str = "si", plot: bool = True, plot_worker=None) -> list[Path]:
+    """Write the four result files (the summary before the plot is drawn)."""
+    files, finish = start_writing(result, outdir, units, plot, plot_worker)
+    finish()
+    return files
+
+
+def start_writing(result, outdir: Path, units: str = "si", plot: bool = True, plot_worker=None):
+    """Write the CSV and JSON files and hand the plot to ``plot_worker``, if any.
+
+    Returns ``(files, finish)``: call ``finish()`` to wait for the plot. A
+    :class:`reliefsim.plotting.worker.PlotWorker` draws it in its own process
+    meanwhile; if it cannot, ``finish`` draws it here, so it is never lost.
+    """
     outdir = Path(outdir)
     files = [outdir / "timeseries.csv", outdir / "events.csv", outdir / "summary.json"]
+    png = outdir / "plot.png"
+    submitted = plot and plot_worker is not None and plot_worker.submit(result, png, units)
     write_timeseries(result, files[0], units)
     write_events(result, files[1], units)
     write_summary(result.summary, files[2])
-    if plot:
-        from .plotting.transient import plot_transient
+    if not plot:
+        if plot_worker is not None:
+            plot_worker.cancel()
+        return files, lambda: None
+    files.append(png)
 
-        files.append(outdir / "plot.png")
-        plot_transient(result, files[3], units=units)
-    return files
+    def finish():
+        if not (submitted and plot_worker.wait()):
+            from .plotting.transient import plot_transient
+
+            plot_transient(result, png, units=units)
+
+    return files, finish

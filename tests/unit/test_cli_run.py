@@ -65,3 +65,26 @@ def test_unstable_run_names_the_damping_that_would_stabilise_it(tmp_path, scenar
     c = analyze(reliefsim.load_scenario(scenarios_dir / "thesis-run1.toml")).critical_damping_n_s_m
     assert "linearly unstable" in out
     assert f"above {c * 0.0254 / 4.4482216152605:.6g} lbf·s/in" in out
+
+
+def test_plot_is_drawn_in_process_when_the_worker_is_gone(tmp_path, scenarios_dir):
+    import reliefsim
+    from reliefsim.output import write_all
+    from reliefsim.plotting.worker import PlotWorker
+
+    res = reliefsim.simulate(scenarios_dir / "thesis-run2.toml")
+    worker = PlotWorker.start()
+    worker.cancel()                                   # killed before it gets the job
+    files = write_all(res, tmp_path, "us", plot=True, plot_worker=worker)
+    assert (tmp_path / "plot.png").stat().st_size > 10_000
+    assert files[-1] == tmp_path / "plot.png"
+
+
+def test_plot_worker_draws_the_same_file(tmp_path, scenarios_dir):
+    import reliefsim
+    from reliefsim.plotting.worker import PlotWorker
+
+    res = reliefsim.simulate(scenarios_dir / "thesis-run2.toml")
+    worker = PlotWorker.start()
+    assert worker.plot(res, tmp_path / "w.png", "si")
+    assert (tmp_path / "w.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -33,6 +33,12 @@ def build_app():
 
 
 def main(argv=None) -> int:
+    args = sys.argv[1:] if argv is None else list(argv)
+    if args[:1] == ["run"] and not {"--no-plot", "--help", "-h"} & set(args):
+        # start the plot worker before typer and the rest load (see reliefsim.plotting.worker)
+        from ..plotting import worker
+
+        worker.start_early()
     app = build_app()
     try:
         app(args=argv, prog_name="reliefsim", standalone_mode=True)

@@ -102,23 +102,39 @@ def register(app: typer.Typer) -> None:
         """Simulate a scenario with the event-exact solver and write its results."""
         if units.lower() not in ("auto", "us", "si"):
             check_units(units)
-        sc = load(scenario, sets)
-        u = pick_units(units, sc)
-        outdir = prepare_outdir(output or Path("out") / sc.name)
-        from ..errors import SolverFailure
-        from ..output import write_all
-        from ..simulation import simulate
+        worker = None
+        if plot:  # matplotlib loads in a second process while this one computes
+            from ..plotting.worker import PlotWorker
 
+            worker = PlotWorker.start()
         try:
-            result = simulate(sc)
-        except SolverFailure as exc:
-            partial = exc.partial
-            partial.summary["complete"] = False
-            write_all(partial, outdir, "si" if u == "si" else u, plot=False)
-            err(f"{sc.label}: solver failed: {exc}; partial results written to {outdir}/ (complete: false)")
-            raise typer.Exit(EXIT_SOLVER)
-        files = write_all(result, outdir, u, plot=plot)
-        if table:
-            print_table(result, u)
-        print_summary(result, u)
-        typer.echo("wrote " + ", ".join(str(f) for f in files))
+            _run(scenario, output, units, sets, table, plot, worker)
+        finally:
+            if worker is not None:
+                worker.cancel()
+
+
+def _run(scenario, output, units, sets, table, plot, worker) -> None:
+    sc = load(scenario, sets)
+    u = pick_units(units, sc)
+    outdir = prepare_outdir(output or Path("out") / sc.name)
+    from ..errors import SolverFailure
+    from ..output import write_all
+    from ..simulation import simulate
+
+    try:
+        result = simulate(sc)
+    except SolverFailure as exc:
+        partial = exc.partial
+        partial.summary["complete"] = False
+        write_all(partial, outdir, u, plot=False)
+        err(f"{sc.label}: solver failed: {exc}; partial results written to {outdir}/ (complete: false)")
+        raise typer.Exit(EXIT_SOLVER)
+    from ..output import start_writing
+
+    files, finish = start_writing(result, outdir, u, plot=plot, plot_worker=worker)
+    if table:
+        print_table(result, u)
+    print_summary(result, u)
+    finish()
+    typer.echo("wrote " + ", ".join(str(f) for f in files))

@@ -48,7 +48,8 @@ def plot_transient(result, path, units: str = "us") -> Path:
     name = sc.name if sc is not None else ""
     reg = result.summary.get("regime") if result.summary else None
     fig.suptitle(f"{name} transient" + (f" — regime: {reg}" if reg else ""))
-    fig.tight_layout()
+    # fixed margins (tight_layout costs a full extra draw); room for 5-digit ticks and a label
+    fig.subplots_adjust(left=0.11, right=0.98, bottom=0.07, top=0.94, hspace=0.12)
     out = Path(path)
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=100)
     return out
