@@ -20,18 +20,22 @@ TARGET_CLI_S = 1.5
 TARGET_SIM_S = 0.150
 
 
-def cold_cli(repeats: int = 5) -> list[float]:
+def _timed(cmd: list[str], repeats: int) -> list[float]:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def cold_cli(repeats: int = 9, extra: tuple[str, ...] = ()) -> list[float]:
     """Wall time of `reliefsim run scenarios/thesis-run1.toml` in a fresh process (table, files and plot)."""
     exe = Path(sys.executable).with_name("reliefsim")
     cmd = [str(exe) if exe.exists() else sys.executable, *([] if exe.exists() else ["-m", "reliefsim"]),
-           "run", str(SCEN / "thesis-run1.toml")]
-    times = []
+           "run", str(SCEN / "thesis-run1.toml"), *extra]
     with tempfile.TemporaryDirectory() as d:
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            subprocess.run(cmd + ["-o", d], check=True, capture_output=True)
-            times.append(time.perf_counter() - t0)
-    return times
+        return _timed(cmd + ["-o", d], repeats)
 
 
 def in_process(name: str, repeats: int = 7) -> tuple[float, dict]:
@@ -53,6 +57,10 @@ def main() -> None:
     t = cold_cli()
     print(f"cold CLI run (thesis-run1, table + 4 files + plot): best {min(t):.3f} s, median {statistics.median(t):.3f} s "
           f"(target ≤ {TARGET_CLI_S} s, ratio {min(t) / TARGET_CLI_S:.2f})")
+    t = cold_cli(extra=("--no-plot",))
+    print(f"  the same with --no-plot: best {min(t):.3f} s, median {statistics.median(t):.3f} s")
+    t = _timed([sys.executable, "-c", "import numpy, scipy.integrate"], 5)
+    print(f"  baseline, python -c 'import numpy, scipy.integrate': best {min(t):.3f} s")
     for name in ("thesis-run1", "thesis-run2", "thesis-run3"):
         best, s = in_process(name)
         print(f"simulate({name}): {best * 1e3:7.1f} ms  steps {s['steps']:5d}  rhs {s['rhs_evaluations']:6d}  "
