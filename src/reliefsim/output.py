@@ -64,11 +64,12 @@ def write_events(result, path: Path, units: str = "si") -> None:
                         f"{e.velocity_after * fv:.10g}", f"{e.lift * fl:.10g}", f"{e.pressure * fp:.10g}"])
 
 
-def _clean(obj):
+def json_ready(obj):
+    """``obj`` with numpy scalars as Python numbers, non-finite floats as None, keys as str."""
     if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
+        return {str(k): json_ready(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
+        return [json_ready(v) for v in obj]
     if isinstance(obj, (np.floating, float)):
         return float(obj) if math.isfinite(obj) else None
     if isinstance(obj, np.integer):
@@ -79,7 +80,7 @@ def _clean(obj):
 
 
 def write_summary(summary: dict, path: Path) -> None:
-    path.write_text(json.dumps(_clean(summary), indent=2) + "\n")
+    path.write_text(json.dumps(json_ready(summary), indent=2) + "\n")
 
 
 def write_all(result, outdir: Path, units: str = "si", plot: bool = True, plot_worker=None) -> list[Path]:

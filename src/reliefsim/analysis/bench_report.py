@@ -81,11 +81,11 @@ def to_markdown(rep: dict) -> str:
 def write_report(rep: dict, outdir: Path) -> list[Path]:
     import json
 
-    from .reproduction import _clean
+    from ..output import json_ready
 
     outdir = Path(outdir)
     md = outdir / "validation.md"
     md.write_text(to_markdown(rep))
     js = outdir / "validation.json"
-    js.write_text(json.dumps(_clean(rep), indent=1))
+    js.write_text(json.dumps(json_ready(rep), indent=1))
     return [md, js]

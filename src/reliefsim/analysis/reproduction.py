@@ -373,9 +373,3 @@ def write_report(report: dict, outdir: Path) -> list[Path]:
     from .reproduction_report import write_report as _write_report
 
     return _write_report(report, outdir)
-
-
-def _clean(obj):
-    from .reproduction_report import _clean as _c
-
-    return _c(obj)

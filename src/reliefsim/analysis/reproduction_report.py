@@ -6,8 +6,8 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 
+from ..output import json_ready
 from .reproduction import COLUMN_INFO, MISMATCH
 
 def _f(x, nd=4):
@@ -114,26 +114,11 @@ def to_markdown(report: dict) -> str:
     return "\n".join(L) + "\n"
 
 
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
 def write_report(report: dict, outdir: Path) -> list[Path]:
 
     outdir = Path(outdir)
     md = outdir / "reproduction.md"
     md.write_text(to_markdown(report))
     js = outdir / "reproduction.json"
-    js.write_text(json.dumps(_clean(report), indent=1))
+    js.write_text(json.dumps(json_ready(report), indent=1))
     return [md, js]

@@ -75,7 +75,7 @@ def register(app: typer.Typer) -> None:
                   + " (ch. V neglects them)", file=sys.stderr)
         out = prepare_outdir(output if output is not None else Path("out") / f"{sc.name}-legacy")
         res.to_csv(out / "legacy.csv", u)
-        from ..analysis.reproduction import _clean
+        from ..output import json_ready as _clean
 
         (out / "legacy_summary.json").write_text(json.dumps(_clean(dict(res.summary, inputs=res.inputs.__dict__)),
                                                             indent=1))

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .batch_physics import XMAX, FREE, SEAT, STOP, derivs, net_force, pressure_rate
 
