@@ -49,20 +49,25 @@ class Scenario:
 
 
 # ------------------------------------------------------------------ helpers
-def read_toml(path: Path) -> dict:
+def read_toml(path: Path, kind: str = "scenario") -> dict:
     """Parse a TOML file, or raise InputError naming the file (missing, unreadable, invalid)."""
+    return read_toml_text(path, kind)[0]
+
+
+def read_toml_text(path: Path, kind: str = "scenario") -> tuple[dict, str]:
+    """(parsed document, its text) of a TOML file; errors as :func:`read_toml`."""
     try:
         import tomllib
     except ModuleNotFoundError:  # pragma: no cover - Python 3.10
         import tomli as tomllib
     try:
-        text = path.read_text()
+        text = Path(path).read_text()
     except FileNotFoundError:
-        raise InputError("scenario", str(path), "file not found") from None
+        raise InputError(kind, str(path), "file not found") from None
     except OSError as exc:
-        raise InputError("scenario", str(path), f"cannot be read ({exc.strerror})") from None
+        raise InputError(kind, str(path), f"cannot be read ({exc.strerror})") from None
     try:
-        return tomllib.loads(text)
+        return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:
         raise InputError("TOML", MISSING, f"not valid TOML: {exc}", str(path)) from None
 

@@ -96,18 +96,9 @@ class SweepSpec:
 
 
 def _read(path: Path) -> tuple[dict, str]:
-    import tomllib
+    from ..scenario.loader import read_toml_text
 
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise InputError("sweep", str(path), "file not found") from None
-    except OSError as exc:
-        raise InputError("sweep", str(path), f"cannot be read ({exc.strerror})") from None
-    try:
-        return tomllib.loads(text), text
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("TOML", MISSING, f"not valid TOML: {exc}", str(path)) from None
+    return read_toml_text(path, "sweep")
 
 
 def _flatten_vary(node: dict, prefix: str, src: str) -> dict:
