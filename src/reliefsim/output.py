@@ -117,3 +117,12 @@ def start_writing(result, outdir: Path, units: str = "si", plot: bool = True, pl
             plot_transient(result, png, units=units)
 
     return files, finish
+
+
+def write_markdown_and_json(outdir: Path, stem: str, markdown: str, data) -> list[Path]:
+    """``stem.md`` and ``stem.json`` (via :func:`json_ready`) in ``outdir``."""
+    outdir = Path(outdir)
+    md, js = outdir / f"{stem}.md", outdir / f"{stem}.json"
+    md.write_text(markdown)
+    js.write_text(json.dumps(json_ready(data), indent=1))
+    return [md, js]

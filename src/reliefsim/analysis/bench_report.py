@@ -79,13 +79,6 @@ def to_markdown(rep: dict) -> str:
 
 
 def write_report(rep: dict, outdir: Path) -> list[Path]:
-    import json
+    from ..output import write_markdown_and_json
 
-    from ..output import json_ready
-
-    outdir = Path(outdir)
-    md = outdir / "validation.md"
-    md.write_text(to_markdown(rep))
-    js = outdir / "validation.json"
-    js.write_text(json.dumps(json_ready(rep), indent=1))
-    return [md, js]
+    return write_markdown_and_json(outdir, "validation", to_markdown(rep), rep)

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 
-from ..output import json_ready
 from .reproduction import COLUMN_INFO, MISMATCH
 
 def _f(x, nd=4):
@@ -115,10 +113,6 @@ def to_markdown(report: dict) -> str:
 
 
 def write_report(report: dict, outdir: Path) -> list[Path]:
+    from ..output import write_markdown_and_json
 
-    outdir = Path(outdir)
-    md = outdir / "reproduction.md"
-    md.write_text(to_markdown(report))
-    js = outdir / "reproduction.json"
-    js.write_text(json.dumps(json_ready(report), indent=1))
-    return [md, js]
+    return write_markdown_and_json(outdir, "reproduction", to_markdown(report), report)

@@ -61,3 +61,13 @@ def prepare_outdir(path: str | os.PathLike) -> Path:
 def solver_failed(exc: SolverFailure) -> NoReturn:
     err(f"solver failed: {exc}")
     raise SystemExit(EXIT_SOLVER)
+
+
+def flow_option(option: str, value: str) -> float:
+    """A flow given on the command line (``--flow "20 gpm"``) in m³/s, or exit 2."""
+    from ..units import to_si
+
+    try:
+        return to_si(value, "flow", option)
+    except InputError as exc:
+        fail_input(exc)

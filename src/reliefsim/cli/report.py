@@ -18,11 +18,10 @@ def register(app) -> None:
         sets: List[str] = typer.Option([], "--set", help="Override a scenario key, KEY=VALUE (repeatable)."),
     ) -> None:
         """Parameters, static characteristic, stability, transient, regime and mass balance in one report."""
-        from .common import bad_option, check_units, load, prepare_outdir
-        from .static import _flow_option
+        from .common import bad_option, check_units, flow_option, load, prepare_outdir
 
         u = check_units(units)
-        q_hi = _flow_option("--flow-max", flow_max) if flow_max is not None else None
+        q_hi = flow_option("--flow-max", flow_max) if flow_max is not None else None
         if q_hi is not None and not q_hi > 0.0:
             bad_option("--flow-max", flow_max, "needs a flow greater than 0")
         sc = load(scenario, sets)

@@ -24,22 +24,21 @@ def register(app) -> None:
         """Eigenvalues, damping ratio, verdict, critical damping and Hopf frequency; flow force on and off."""
         import json
 
-        from .common import bad_option, check_units, load
-        from .static import _flow_option
+        from .common import bad_option, check_units, flow_option, load
 
         u = check_units(units)
         if table_points < 0:
             bad_option("--table-points", table_points, "must not be negative")
         q = None
         if flow is not None:
-            q = _flow_option("--flow", flow)
+            q = flow_option("--flow", flow)
             if not q > 0.0:
                 bad_option("--flow", flow, "needs a flow greater than 0")
         sc = load(scenario, sets)
         if q is None and not sc.circuit.pump.value > 0.0:
             bad_option("circuit.pump.flow", sc.values.get("circuit.pump.flow"),
                        "the operating point needs a pump flow > 0; give --flow")
-        q_hi = _flow_option("--flow-max", flow_max) if flow_max is not None else None
+        q_hi = flow_option("--flow-max", flow_max) if flow_max is not None else None
         if q_hi is not None and not q_hi > 0.0:
             bad_option("--flow-max", flow_max, "needs a flow greater than 0")
         from ..analysis.stability import generic_stability_report, stability_report

@@ -23,30 +23,19 @@ def register(app) -> None:
         Direct, differential (opening and closing branches with friction, and the hysteresis loop area)
         and pilot-operated valves (with the chamber pressure and the pilot's lift).
         """
-        from .common import bad_option, check_units, load, prepare_outdir
+        from .common import bad_option, check_units, flow_option, load, prepare_outdir
 
         u = check_units(units)
         sc = load(scenario, sets)
         if points < 2:
             bad_option("--points", points, "needs at least 2 points")
-        q_max = _flow_option("--flow-max", flow_max) if flow_max is not None else 1.5 * sc.circuit.pump.value
+        q_max = flow_option("--flow-max", flow_max) if flow_max is not None else 1.5 * sc.circuit.pump.value
         if not q_max > 0.0:
             bad_option("--flow-max", flow_max if flow_max is not None else "(scenario pump flow 0)",
                        "needs a flow > 0")
         out = prepare_outdir(output or f"out/{sc.name}")
         text, _ = run_static(sc, q_max, points, u, out)
         print(text)
-
-
-def _flow_option(option: str, value: str) -> float:
-    from ..errors import InputError
-    from ..units import to_si
-    from .common import fail_input
-
-    try:
-        return to_si(value, "flow", option)
-    except InputError as exc:
-        fail_input(exc)
 
 
 def _kinked(sc, flows, q_max: float, q_stop, branch=None):
