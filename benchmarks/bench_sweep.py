@@ -19,7 +19,9 @@ the same designs in the same run. Then the line sweep (issue 12,
 ``sweeps/inlet-pipe.toml``): 1,000 designs of the damped thesis valve behind
 its inlet pipe, pipe length × pump flow, reported the same way (its rows are
 built per design, as the sweep runner's generic path does: the grid depends
-on the length; the build time is reported beside the kernel's).
+on the length; the build time is reported beside the kernel's), with the valve's
+inlet as the line's end node, and again with the scenario's 0.1 in³ inlet cavity
+(``sweeps/inlet-pipe-cavity.toml``).
 
     python benchmarks/bench_sweep.py [--runs N] [--subsample 50] [--memory-runs 1000000]
         [--types-only] [--type-reference 5]
@@ -43,7 +45,8 @@ ROOT = Path(__file__).resolve().parents[1]
 STANDARD = ROOT / "sweeps" / "standard.toml"
 TYPE_SWEEPS = (("pilot-operated", ROOT / "sweeps" / "pilot-3000psi.toml"),
                ("differential", ROOT / "sweeps" / "differential-oring.toml"),
-               ("inlet line", ROOT / "sweeps" / "inlet-pipe.toml"))      # issue 12: pipe length × flow
+               ("inlet line", ROOT / "sweeps" / "inlet-pipe.toml"),      # issue 12: pipe length × flow, the end node
+               ("inlet line, 0.1 in³ inlet cavity", ROOT / "sweeps" / "inlet-pipe-cavity.toml"))
 
 COLD = ("import time; t0 = time.perf_counter(); from reliefsim.solvers import batch; "
         "batch.compile_kernel(); print(time.perf_counter() - t0)")

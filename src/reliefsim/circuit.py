@@ -93,6 +93,33 @@ def profile_value(code: float, value: float, initial: float, start: float, durat
     return value + (peak - value) * math.exp(-(t - start) / time_constant)
 
 
+def profile_rate(code: float, value: float, initial: float, start: float, duration: float,
+                 time_constant: float, peak: float, t: float) -> float:
+    r"""d/dt of :func:`profile_value` at t (its right derivative at the breakpoints; a step's jump is not in it).
+
+    Examples
+    --------
+    The ramp of :func:`profile_value`'s example rises at 2 per second; the exponential's slope at one
+    time constant is −(v_peak − v)·e⁻¹/τ:
+
+    >>> profile_rate(2, 2.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.5), profile_rate(4, 2.0, 0.0, 1.0, 1.0, 0.0, 0.0, 2.5)
+    (2.0, -2.0)
+    >>> round(profile_rate(3, 1.0, 0.0, 0.0, 0.0, 0.5, 2.0, 0.5), 6)
+    -0.735759
+    """
+    if code == 0 or code == 1 or t < start:
+        return 0.0
+    if code == 2 or code == 4:
+        if duration <= 0.0:
+            return 0.0
+        s = (t - start) / duration
+        if s >= (1.0 if code == 2 else 2.0):
+            return 0.0
+        slope = (value - initial) / duration
+        return slope if s < 1.0 else -slope
+    return -(peak - value) / time_constant * math.exp(-(t - start) / time_constant)
+
+
 _CODES = {kind: i for i, kind in enumerate(PROFILE_KINDS)}
 
 
@@ -124,6 +151,11 @@ class Profile:
     def __call__(self, t: float) -> float:
         return profile_value(_CODES[self.kind], self.value, self.initial, self.start_time, self.duration,
                              self.time_constant, self.peak, t)
+
+    def rate(self, t: float) -> float:
+        """d/dt of the profile at t (:func:`profile_rate`)."""
+        return profile_rate(_CODES[self.kind], self.value, self.initial, self.start_time, self.duration,
+                            self.time_constant, self.peak, t)
 
     def breakpoints(self) -> tuple[float, ...]:
         if self.kind == "constant":
@@ -176,7 +208,8 @@ class InletLine:
     viscosity : float
         Kinematic viscosity ν [m²/s] of the quasi-steady friction (0: frictionless).
     valve_volume : float
-        The valve's inlet cavity at the end of the line [m³].
+        The valve's inlet cavity at the end of the line [m³]; 0: none, the valve's inlet is the line's end
+        node (:mod:`reliefsim.physics.node`).
     supply_pressure : float or None
         A reservoir at this pressure feeds the line; None: the pump-fed ``Circuit.volume``.
     reaches : int

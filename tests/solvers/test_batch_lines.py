@@ -31,6 +31,11 @@ LINE = {"circuit.inlet_line.length": "0.6 m", "circuit.inlet_line.diameter": "0.
 # 1e-5. They run at rtol 1e-10, a stricter check of the same model: the events then agree to 2e-11 s and the
 # pressures to 3e-7.
 TIGHT = {"simulation.rtol": 1e-10}
+# The valve's inlet as the line's end node (valve_volume = 0): no cavity softens the chatter, whose impacts then
+# amplify a difference of the two pairs' errors some 50-fold from one to the next, and atol (not rtol) bounds the
+# poppet's error. These cases run with both at 1e-11 and stop before the fifth impact of the pipe's chatter
+# (at 18.4 ms; at 1e-12 the engines agree to 3e-5 on the final pressure after it, 1e-11 to 1e-12 moves it 8e-5).
+NODE = {"circuit.inlet_line.valve_volume": "0 in^3", "simulation.rtol": 1e-11, "simulation.atol": 1e-11}
 
 CASES = [
     ("hose, pump supply, friction", HOSE, {"simulation.duration": "30 ms"}),
@@ -46,6 +51,14 @@ CASES = [
     ("pilot valve behind a line", SCENARIOS / "pilot-3000psi.toml", {"simulation.duration": "25 ms", **LINE}),
     ("differential valve behind a line", SCENARIOS / "differential-oring.toml",
      {"simulation.duration": "25 ms", **LINE}),
+    # the valve's inlet as the line's end node (valve_volume = 0, physics.node): projected at grid times and impacts
+    ("pipe, end node, chatter", PIPE, {"simulation.duration": "16 ms", **NODE}),
+    ("pipe, end node, displacement flow, reservoir", PIPE,
+     {"simulation.duration": "16 ms", **NODE, "valve.displacement_flow": True,
+      "circuit.inlet_line.supply": "reservoir", "circuit.inlet_line.supply_pressure": "700 psi"}),
+    ("hose, end node, the load shutting, vapour at the node", HOSE, {"simulation.duration": "30 ms", **NODE}),
+    ("differential valve behind a line, end node", SCENARIOS / "differential-oring.toml",
+     {"simulation.duration": "25 ms", **LINE, **NODE}),
 ]
 
 

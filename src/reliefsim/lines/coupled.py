@@ -24,6 +24,14 @@ the circuit::
 
 The valve model itself is unchanged: it is built with its inlet volume and no pump, and
 the line's end flow is added to its pressure balance.
+
+With ``valve_volume = 0`` (a direct or differential valve) the inlet is the line's end node
+(:mod:`reliefsim.physics.node`): the valve takes what arrives, Q_end = Q_out, its pressure solves
+p = C⁺ − Z·Q_out(p), and the state p carries that equation's rate
+(:func:`~reliefsim.physics.node.node_pressure_rate`), projected back onto it at every grid time
+and after every impact (:meth:`LineValveModel.after_event`). Where the valve takes more than
+arrives at p_v, the node holds p_v and a vapour cavity, its volume V_c a state of its own
+(``node_cavity_volume``), which the difference fills and empties.
 """
 
 from __future__ import annotations
@@ -36,8 +44,15 @@ import numpy as np
 from ..circuit import Profile
 from ..physics.balance import balance_error, liquid_pressure
 from ..physics.lines import joukowsky_pressure, quarter_wave_frequency
+from ..physics.node import node_pressure, node_pressure_rate
+from ..physics.orifice import orifice_flow, orifice_flow_coefficient, orifice_flow_k_dp
 from .moc import Line, uniform_state
 from .scheme import line_balance_error
+
+
+#: [m³] the valve model's inlet volume behind a node (``valve_volume = 0``): it builds the model; its pressure
+#: rate is not used
+NODE_VOLUME = 1e-6
 
 
 class LineValveModel:
@@ -62,6 +77,8 @@ class LineValveModel:
     def __init__(self, valve_model_class, valve, fluid, circuit, line: Line, valve_volume: float,
                  supply_pressure: float | None = None, duration: float = 0.0, steady=None):
         zero = Profile("constant", 0.0)
+        self.node = valve_volume == 0.0          # the valve's inlet is the line's end node
+        valve_volume = NODE_VOLUME if self.node else valve_volume
         self.valve_model = valve_model_class(valve, fluid, replace(circuit, volume=valve_volume, pump=zero))
         self.valve, self.fluid, self.circuit, self.line = valve, fluid, circuit, line
         self.supply_pressure, self.duration = supply_pressure, float(duration)
@@ -72,7 +89,8 @@ class LineValveModel:
         self._i_in = list(vm.state_names).index("pumped_volume")
         extra = ("line_inflow_volume",) + (() if supply_pressure is not None
                                            else ("supply_pressure", "supply_pumped_volume"))
-        self.state_names = tuple(vm.state_names) + extra
+        self.state_names = tuple(vm.state_names) + extra + (("node_cavity_volume",) if self.node else ())
+        self._i_cavity = len(self.state_names) - 1            # V_c, the node's vapour cavity (node only)
         self._i_line_in = self._n_valve                       # ∫Q_start dt
         self._i_ps = self._n_valve + 1                        # p_s (pump supply)
         self._c_valve = valve_volume / fluid.bulk_modulus
@@ -104,6 +122,56 @@ class LineValveModel:
         w = t / self.dt - n
         return hist[n] + (hist[n + 1] - hist[n]) * w
 
+    def _rate(self, hist, t: float) -> float:
+        """The slope of :meth:`_interp` at t."""
+        n = min(max(int(math.floor(t / self.dt)), 0), len(hist) - 2)
+        return (hist[n + 1] - hist[n]) / self.dt
+
+    # ------------------------------------------------------------ the end node (valve_volume = 0)
+    def _node_orifices(self, t: float, x: float) -> tuple[float, float, float, float]:
+        """(K₁, p₁, K₂, p₂): the seat at lift x and the load orifice, as :func:`node_pressure` takes them."""
+        val, rho, load = self.valve, self.fluid.density, self.circuit.load
+        k_seat = orifice_flow_coefficient(val.discharge_coefficient, val.flow_area.area(x), rho)
+        k_load = 0.0 if load is None else orifice_flow_coefficient(load.discharge_coefficient, load.area(t), rho)
+        return k_seat, self.valve_model.back_pressure, k_load, self.circuit.tank_pressure
+
+    def _node_flow(self, t: float, y, d) -> tuple[float, float, float]:
+        """(Q_out, ∂Q_out/∂p, dQ_out/dt at fixed p) of the valve at its node's pressure, from its derivatives d."""
+        val, rho = self.valve, self.fluid.density
+        x, p = float(y[0]), float(y[self.pressure_index])
+        k_seat, p1, k_load, p2 = self._node_orifices(t, x)
+        slope = orifice_flow_k_dp(k_seat, p - p1, val.laminar_pressure) \
+            + orifice_flow_k_dp(k_load, p - p2, val.laminar_pressure)
+        # ẋ = d[0], ẍ = d[1] (0 unless moving); the seat's flow grows with its area: C_d·A_F'(x)·f(Δp)·ẋ
+        rate = orifice_flow(val.discharge_coefficient, val.flow_area.slope(x), p - p1, rho, val.laminar_pressure) * d[0]
+        q_out = d[4] + d[5]
+        if val.displacement_flow:
+            rate += val.pressure_area * d[1]
+            q_out += val.pressure_area * d[0]
+        load = self.circuit.load
+        if load is not None:   # a load orifice that opens or shuts
+            rate += orifice_flow(load.discharge_coefficient, load.area.rate(t), p - p2, rho, val.laminar_pressure)
+        return q_out, slope, rate
+
+    def _project(self, t: float, y, modes) -> None:
+        """Put the node's pressure state on p = C⁺ − Z·Q_out(p) (unless it holds a vapour cavity)."""
+        ip, p_vap = self.pressure_index, self.circuit.vapour_pressure
+        if not self.node or y[self._i_cavity] > 0.0:
+            return
+        from ..valves.base import MOVING
+
+        val = self.valve
+        k_seat, p1, k_load, p2 = self._node_orifices(t, float(y[0]))
+        v = float(y[1]) if modes[0] in MOVING else 0.0
+        q0 = val.pressure_area * v if val.displacement_flow else 0.0
+        p = node_pressure(self._interp(self._c_plus, t), self._z_end, k_seat, p1, k_load, p2, q0,
+                          val.laminar_pressure, float(y[ip]))
+        y[ip] = max(p, p_vap)
+
+    def after_event(self, t: float, y, modes) -> None:
+        """After an impact: the poppet's velocity jumped, and with it the node's pressure."""
+        self._project(t, y, modes)
+
     def end_flow(self, t: float, p: float) -> float:
         """Q_end(t) into the valve's inlet cavity at its pressure p [m³/s]."""
         return (self._interp(self._c_plus, t) - p) / self._z_end
@@ -133,6 +201,7 @@ class LineValveModel:
             y[self.pressure_index] = self.steady[1]
             if self.supply_pressure is None:
                 y[self._i_ps] = float(self.line_state.pressure[0])
+        self._project(0.0, y, self.initial_modes())
         return y
 
     def initial_modes(self):
@@ -153,8 +222,21 @@ class LineValveModel:
         nv = self._n_valve
         d = np.empty(len(y))
         d[:nv] = self.valve_model.derivatives(t, y[:nv], modes)
-        q_end = self.end_flow(t, self._valve_pressure(y))
-        d[self.pressure_index] += q_end / self._c_valve
+        if self.node:
+            # the node takes what arrives, its pressure moving with C⁺ and the valve's flow; or, where it would
+            # fall below p_v, it holds p_v and a vapour cavity V_c that the difference fills (node_cavity_volume)
+            q_out, slope, rate = self._node_flow(t, y, d)
+            p_vap = self.circuit.vapour_pressure
+            q_line = self.end_flow(t, p_vap)
+            ic = self._i_cavity
+            if y[ic] > 0.0 or (y[self.pressure_index] <= p_vap and q_out > q_line):
+                q_end, d[self.pressure_index], d[ic] = q_line, 0.0, q_out - q_line
+            else:
+                q_end, d[ic] = q_out, 0.0
+                d[self.pressure_index] = node_pressure_rate(self._rate(self._c_plus, t), self._z_end, slope, rate)
+        else:
+            q_end = self.end_flow(t, self._valve_pressure(y))
+            d[self.pressure_index] += q_end / self._c_valve
         d[self._i_in] += q_end
         q_start = self.start_flow(t, self._supply(y))
         d[self._i_line_in] = q_start
@@ -171,6 +253,7 @@ class LineValveModel:
         """At a grid time: step the line, the valve's (p, Q_end) and the supply's (p_s, Q_start) as its ends."""
         n = int(round(t / self.dt))
         if abs(t - n * self.dt) > 1e-9 * self.dt or n <= self._n_done:
+            self._project(t, y, modes)    # a profile's breakpoint: a load's step moves the node
             return
         p_v, p_s = self._valve_pressure(y), self._supply(y)
 
@@ -191,11 +274,12 @@ class LineValveModel:
         ls = self.line_state
         self._cavity_max = max(self._cavity_max, float(np.sum(ls.cavity)))
         self._pressure_min = min(self._pressure_min, float(np.min(ls.pressure)))
+        self._project(t, y, modes)
 
     def outputs(self, t: float, y, modes) -> dict[str, float]:
         nv = self._n_valve
         out = self.valve_model.outputs(t, y[:nv], modes)
-        out["line_flow"] = self.end_flow(t, self._valve_pressure(y))   # what the line delivers to the valve
+        out["line_flow"] = self.derivatives(t, y, modes)[self._i_in]   # what the line delivers to the valve
         out["pump_flow"] = self.circuit.pump(t) if self.supply_pressure is None else 0.0
         if self.supply_pressure is None:
             out["supply_pressure"] = self._supply(y)
@@ -232,7 +316,11 @@ class LineValveModel:
         the line's own step closes its balance, so this error is round-off on any grid.
         """
         nv = self._n_valve
-        out = {"valve": self.valve_model.mass_balance_error(y0[:nv], y1[:nv])}
+        v0, v1 = np.array(y0[:nv], dtype=float), np.array(y1[:nv], dtype=float)
+        if self.node:   # a node stores nothing but its vapour cavity: the valve's balance takes −ΔV_c as C·Δp
+            ip, ic = self.pressure_index, self._i_cavity
+            v0[ip], v1[ip] = 0.0, -(y1[ic] - y0[ic]) / self._c_valve
+        out = {"valve": self.valve_model.mass_balance_error(v0, v1)}
         ls, l0 = self.line_state, self.line_initial
         stored = self.line.stored_volume(ls, l0)
         out["line"] = line_balance_error(stored, *self._grid_volumes)
@@ -249,7 +337,8 @@ class LineValveModel:
     def state_scales(self) -> np.ndarray:
         vs = self.valve_model.state_scales()
         vol = vs[self._i_in]
-        extra = [vol] + ([vs[self.pressure_index], vol] if self.supply_pressure is None else [])
+        extra = [vol] + ([vs[self.pressure_index], vol] if self.supply_pressure is None else []) \
+            + ([vol] if self.node else [])
         return np.concatenate([vs, extra])
 
     def fastest_period(self) -> float:

@@ -21,7 +21,9 @@ INLET_LINE_PARAMS: tuple[Param, ...] = (
     Param(f"{S}.enabled", "bool", True, "Include the inlet line when the section is present"),
     keys.length_param(S, "Length L of the line from the supply to the valve"),
     *keys.geometry_params(S),
-    Param(f"{S}.valve_volume", "volume", "1 cm^3", "The valve's inlet cavity at the end of the line", "", ">0", bounds=Bounds(1e-12, 1e-8, 1e-3, 1.0)),
+    Param(f"{S}.valve_volume", "volume", "1 cm^3", "The valve's inlet cavity at the end of the line (0: none, the "
+          "valve's inlet is the line's end node; direct and differential valves)", "", ">=0",
+          bounds=Bounds(1e-12, 1e-8, 1e-3, 1.0)),
     Param(f"{S}.supply", "choice", "pump", "What feeds the line: the pump-fed circuit.volume, or a reservoir at "
           "supply_pressure", "", choices=("pump", "reservoir")),
     Param(f"{S}.supply_pressure", "pressure", None, "Reservoir pressure (supply = 'reservoir')", "", bounds=PRESSURE),
@@ -98,6 +100,8 @@ def line_model(valve_model, valve, fluid, circuit, duration: float):
     from .moc import Line
 
     spec = circuit.inlet_line
+    if spec.valve_volume == 0.0:
+        _check_node(valve_model, circuit)
     # the grid step resolves the valve: Δt ≤ its fastest natural period / STEPS_PER_PERIOD (the valve's
     # pressure is a linear source to the line between grid times, docs/lines.md), and at least ``reaches``
     # reaches in the whole line, two at the least (what one end sends reaches the other a step later: the
@@ -116,3 +120,15 @@ def line_model(valve_model, valve, fluid, circuit, duration: float):
     steady = (circuit.initial_lift, circuit.initial_pressure, circuit.pump(0.0)) if opened else None
     return LineValveModel(valve_model, valve, fluid, circuit, line, spec.valve_volume,
                           supply_pressure=spec.supply_pressure, duration=duration, steady=steady)
+
+
+def _check_node(valve_model, circuit) -> None:
+    """A valve inlet of no volume (the line's end node, :mod:`reliefsim.physics.node`): what it supports."""
+    from ..valves.direct import DirectValveModel
+
+    key = f"{S}.valve_volume"
+    if valve_model is not DirectValveModel:
+        raise InputError(key, 0, "> 0 for a pilot-operated valve (0, the valve's inlet as the line's end node, is "
+                         "for direct and differential valves)")
+    if getattr(circuit, "outlet_line", None) is not None:
+        raise InputError(key, 0, "> 0 with an outlet line (the end node takes a fixed back pressure)")

@@ -95,13 +95,26 @@ def orifice_flow_dp(discharge_coefficient: float, area: float, pressure_drop: fl
     >>> round(orifice_flow_dp(0.6, 1.0, 100.0, 2.0), 6)   # K/(2 sqrt(dp)) with K = 0.6
     0.03
     """
-    k = orifice_flow_coefficient(discharge_coefficient, area, density)
+    return orifice_flow_k_dp(orifice_flow_coefficient(discharge_coefficient, area, density), pressure_drop,
+                             laminar_pressure)
+
+
+def orifice_flow_k_dp(flow_coefficient: float, pressure_drop: float, laminar_pressure: float = 0.0) -> float:
+    r"""∂Q/∂Δp of :func:`orifice_flow_k` [m³/s/Pa]: K/(2 sqrt|Δp|), or the laminar blend's slope
+    :math:`K\sqrt{p_t}\,(5 - 3u^2)/(4 p_t)` below p_t; ``inf`` at Δp = 0 without a blend (0 for K = 0).
+
+    >>> orifice_flow_k_dp(2.0, 9.0), orifice_flow_k_dp(2.0, 0.0, 4.0)   # K/(2·3); the blend's 5K/(4 sqrt p_t)
+    (0.3333333333333333, 1.25)
+    """
+    k = flow_coefficient
+    if k == 0.0:
+        return 0.0
     dp = abs(pressure_drop)
     if laminar_pressure > 0.0 and dp < laminar_pressure:
         u = dp / laminar_pressure
         return k * math.sqrt(laminar_pressure) * (5.0 - 3.0 * u * u) * 0.25 / laminar_pressure
     if dp == 0.0:
-        return math.inf if k > 0.0 else 0.0
+        return math.inf
     return 0.5 * k / math.sqrt(dp)
 
 

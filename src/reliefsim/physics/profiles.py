@@ -7,6 +7,6 @@ with the other laws; the batch kernel compiles this same function.
 
 from __future__ import annotations
 
-from ..circuit import PROFILE_KINDS, profile_value
+from ..circuit import PROFILE_KINDS, profile_rate, profile_value
 
-__all__ = ["PROFILE_KINDS", "profile_value"]
+__all__ = ["PROFILE_KINDS", "profile_rate", "profile_value"]

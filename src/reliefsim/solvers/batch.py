@@ -169,7 +169,10 @@ def _line_fields(sc, fields) -> tuple:
     line, grid = model.line, model.line.grid
     fields["line_initial_flow"] = float(model.steady[2]) if model.steady is not None else 0.0
     fields["supply_initial_pressure"] = float(model.line_initial.pressure[0])   # the supply's balance
-    fields.update(volume=spec.valve_volume, line_on=1.0, line_reaches=float(grid.reaches), line_dt=grid.dt,
+    from ..lines.coupled import NODE_VOLUME
+
+    node = spec.valve_volume == 0.0     # the valve's inlet is the line's end node (its model's volume: NODE_VOLUME)
+    fields.update(volume=NODE_VOLUME if node else spec.valve_volume, line_node=1.0 if node else 0.0, line_on=1.0, line_reaches=float(grid.reaches), line_dt=grid.dt,
                   line_viscosity=line.viscosity, line_vapour_pressure=line.vapour_pressure,
                   line_friction_terms=float(line.terms),
                   supply_volume=sc.circuit.volume)
@@ -287,6 +290,10 @@ def mass_balance(pr: np.ndarray, y: np.ndarray, stats: np.ndarray | None = None)
     if d.any():
         yd, rd = y[d], pr[d]
         stored = rd[:, L.VOL] / rd[:, L.BETA] * (yd[:, 2] - rd[:, L.P_0])
+        node = rd[:, L.LN_NODE] != 0.0
+        if node.any():   # an end node stores its vapour cavity alone (LineValveModel.mass_balance_errors)
+            i_cavity = 6 + np.where(rd[:, L.SU_RES] != 0.0, 1, 3)
+            stored = np.where(node, -yd[np.arange(len(yd)), np.where(node, i_cavity, 0)], stored)
         net = yd[:, 3] - yd[:, 4] - yd[:, 5] - np.where(disp[d], rd[:, L.AP] * (yd[:, 0] - rd[:, L.X_0]), 0.0)
         out[d] = _balance(stored, net, np.abs(yd[:, 3]) + np.abs(yd[:, 4]) + np.abs(yd[:, 5]))
     if p.any():

@@ -25,15 +25,15 @@ from .batch_kernel import (E1, E3, E4, E5, E6, E7, EPS, FAIL_IMPACTS, FAIL_NONFI
                            _dense_bound, _dp_step_fast_line, _dp_step_pilot, _g_inline,
                            _g_needs_call, _initial_step, _rms,
                            _root, _sample, grid_time)
-from .batch_layout import (ATOL, DURATION, FAST, LD_CODE, LD_DUR, LD_ON, LD_T0, LN_CAV_MAX, LN_GQ_IN, LN_GQ_OUT, LN_P_MIN, LN_K, LN_N, LN_ON,
+from .batch_layout import (ATOL, DURATION, FAST, LD_CODE, LD_DUR, LD_ON, LD_T0, LN_CAV_MAX, LN_GQ_IN, LN_GQ_OUT, LN_P_MIN, LN_K, LN_N, LN_NODE, LN_ON,
                            LN_I_LI, MAX_IMPACTS, MAX_STEP, MAX_STATE, P_0, SP_CODE, SP_DUR, SP_T0, SU_RES,
                            N_BODY, N_DYN, N_STATE, N_WORK, OUT_STEP, P_IDX, P_VAP, PU_CODE, PU_DUR, PU_T0, RTOL, T_LEFT,
                            WINDOW)
 from .batch_layout import OL_CAV_MAX, OL_GQ, OL_ON, OL_P_MIN, OL_PEAK, OL_TQ
 from .batch_stats import ST_OUT_CAV_MAX
-from .batch_line import at_breakpoint, next_grid_time, start as line_start, stored as line_stored
+from .batch_line import at_breakpoint, next_grid_time, node_project, start as line_start, stored as line_stored
 from . import batch_outlet as outlet_line
-from .batch_physics import FAST_PILOT, FREE, SEAT, SLIP_DOWN, SLIP_UP, derivs_call, liquid, prepare_row
+from .batch_physics import FAST_PILOT, FREE, SEAT, SLIP_DOWN, SLIP_UP, derivs_call, is_moving, liquid, prepare_row
 from .batch_start import fastest_period, initial_state, start_mode, state_scales
 from .batch_roots import may_have_roots, step_roots
 
@@ -168,6 +168,7 @@ def run_one(row, st, log, ser):
         if pr[SU_RES] == 0.0:     # the pump-fed supply at the line's inlet (above p0 by its friction when flowing)
             y[int(pr[LN_I_LI]) + 1] = lp[0]
         t_line = next_grid_time(pr, 0.0, duration)
+        node_project(pr, 0.0, y, 0.0)    # an end node: its pressure from the line and the valve at rest
     # an outlet line (batch_outlet): its sections in one buffer, at rest at the tank's pressure; its next grid time
     outlet = pr[OL_ON] != 0.0
     ob = np.empty(outlet_line.buffer_size(pr))
@@ -196,14 +197,20 @@ def run_one(row, st, log, ser):
     t_grid = grid_time(gj, dt, n_out, duration) if gj < n_grid else np.inf
     settle(pr, st, log, t, y, modes, nb)
     bi = 0
+    carry = 0.0
+    node = pr[LN_NODE] != 0.0
     while t < duration and status == 0:
+        v_body = y[1] if is_moving(modes[0]) else 0.0
         while breaks[bi] <= t:
             if line:
-                at_breakpoint(pr, breaks[bi], y, lp, lqi, lqo, lcav, lcp, lcm, lhist)
+                at_breakpoint(pr, breaks[bi], y, lp, lqi, lqo, lcav, lcp, lcm, lhist, v_body)
             bi += 1
         while t_line <= t:    # the line's grid times: breakpoints where it steps (LineValveModel.at_breakpoint)
-            at_breakpoint(pr, t_line, y, lp, lqi, lqo, lcav, lcp, lcm, lhist)
+            at_breakpoint(pr, t_line, y, lp, lqi, lqo, lcav, lcp, lcm, lhist, v_body)
             t_line = next_grid_time(pr, t_line, duration)
+        if y[ip] > peak:      # an end node's projection may have moved the pressure
+            peak = y[ip]
+            peak_t = t
         while t_out <= t:     # the outlet line's (OutletLineModel.at_breakpoint)
             t_out = outlet_line.advance(pr, t_out, y, ob, duration)
         t_bound = min(breaks[bi], t_line, t_out)
@@ -218,8 +225,11 @@ def run_one(row, st, log, ser):
         # a fresh starting step at every breakpoint, a line's grid times too, as the reference: going on with the
         # step the controller wished there (10 % fewer right-hand sides) misjudged the valve cavity's fast answer
         # to C⁺'s kink (a chatter peak 1.3e-2 off at rtol 1e-6, tests/solvers/test_batch_lines.py)
-        h_abs = _initial_step(pr, t, y, k, mm, atol, rtol, t_bound, max_step, yt, n)
-        nrhs += 2
+        if carry > 0.0:
+            h_abs = carry
+        else:
+            h_abs = _initial_step(pr, t, y, k, mm, atol, rtol, t_bound, max_step, yt, n)
+            nrhs += 2
         tc = t
         term = -1
         t_end = t_bound
@@ -361,13 +371,21 @@ def run_one(row, st, log, ser):
             t = tc
             break
         if term < 0:
+            # an end node's grid time: the valve's solution is smooth across it, go on with the wished step
+            carry = h_abs if node and t_bound == t_line and t_bound < breaks[bi] and t_bound < t_out else 0.0
             t = t_bound
             continue
+        carry = 0.0
         # ---- the event at t_end
         t = t_end
         for i in range(n):
             y[i] = ye[i]
         impacts += apply_event(pr, st, log, codes[term], bodies[term], t, y, modes, mm, nb)
+        if line:              # an end node follows the poppet's new velocity (LineValveModel.after_event)
+            node_project(pr, t, y, y[1] if is_moving(modes[0]) else 0.0)
+            if y[ip] > peak:
+                peak = y[ip]
+                peak_t = t
         _sample(st, t, y[0], y[1], liquid(y[ip], p_vap), _sample_mode(modes[0]))   # the event row
         if impacts > max_impacts:   # as the reference: the contact law, the event row, then fail
             status = FAIL_IMPACTS

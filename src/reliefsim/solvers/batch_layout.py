@@ -74,6 +74,7 @@ LINE = (
     ("supply_pump_code", "SP_CODE"), ("supply_pump_value", "SP_VAL"), ("supply_pump_initial", "SP_INI"),
     ("supply_pump_start", "SP_T0"), ("supply_pump_duration", "SP_DUR"), ("supply_pump_tau", "SP_TAU"),
     ("supply_pump_peak", "SP_PEAK"),
+    ("line_node", "LN_NODE"),     # 1: the valve's inlet is the line's end node (valve_volume = 0, physics.node)
 )
 # an outlet line (lines.outlet_coupled.OutletLineModel): its grid, friction, the outlet cavity and its floor; its
 # reaches' arrays (as LINE_ARRAYS, then with K > 0 the decay and gain) from column outlet_offset of the tail
@@ -102,6 +103,7 @@ DERIVED = (
     ("line_cavity_max", "LN_CAV_MAX"), ("line_pressure_min", "LN_P_MIN"),   # the run's, at the grid times
     ("supply_initial_pressure", "SU_P0"),   # the pump-fed supply's at t = 0 (a steady start: the line's inlet)
     ("line_initial_flow", "LN_Q0"),         # a steady start: the flow the line carries at t = 0
+    ("node_cavity_index", "LN_I_NC"),       # the end node's vapour cavity volume: its state, after the line's
     # the tank's pressure (pr[P_T] is the valve's back pressure, set from the state behind an outlet line); the
     # outlet line: its cavity's capacitance and state index, C⁻ at its start at grid steps n−1, n, n+1, the
     # steps done, ∫Q_start at the last grid time, ∫Q_n into the tank, the largest p_o at the grid times, Z_0
@@ -155,6 +157,7 @@ SHAPES = {VT_DIRECT: (6, 3, 1, 2), VT_PILOT: (11, 6, 2, 4)}
 VALVE_INFLOW_INDEX = {VT_DIRECT: 3, VT_PILOT: 6}   # the state "pumped_volume": what enters the valve's inlet
 LINE_STATES = ("line_inflow_volume",)                                   # after the valve's states ...
 SUPPLY_STATES = ("supply_pressure", "supply_pumped_volume")             # ... then these with a pump supply
+NODE_STATES = ("node_cavity_volume",)                                   # ... then this at an end node
 OUTLET_STATES = ("outlet_pressure", "outlet_line_volume")               # last, with an outlet line
 MAX_STATE = 14
 STATE_NAMES = {

@@ -24,12 +24,16 @@ import math
 from numba import njit
 
 from ..lines import scheme as _scheme
+from ..physics import areas as _areas
 from ..physics import balance as _balance
+from ..physics import node as _node
+from ..physics import orifice as _orifice
 from ..physics import profiles as _profiles
-from .batch_layout import (CAPACITANCE, LN_CM0, LN_CM1, LN_CMM, LN_CP0, LN_CP1, LN_CPM, LN_DONE, LN_DT, LN_GQ_IN,
-                           LN_GQ_OUT, LN_I_IN, LN_I_LI, LN_K, LN_CAV_MAX, LN_P_MIN, LN_Q0, LN_N, LN_NU, LN_OFF, LN_ON, LN_PV, LN_Z_END, LN_Z_START,
-                           P_IDX, P_VAP, RHO, SP_CODE, SP_DUR,
-                           SP_INI, SP_PEAK, SP_T0, SP_TAU, SP_VAL, SU_C, SU_P, SU_RES, T_LEFT)
+from .batch_layout import (AP, AREA_MODEL, AREA_TABLE, C1, C2, CAPACITANCE, CD, DISP, LD_CD, LD_CODE, LD_DUR,
+                           LD_INI, LD_ON, LD_PEAK, LD_T0, LD_TAU, LD_VAL, LN_CM0, LN_CM1, LN_CMM, LN_CP0, LN_CP1,
+                           LN_CPM, LN_DONE, LN_DT, LN_GQ_IN, LN_GQ_OUT, LN_I_IN, LN_I_LI, LN_I_NC, LN_K, LN_CAV_MAX,
+                           LN_NODE, LN_P_MIN, LN_Q0, LN_N, LN_NU, LN_OFF, LN_ON, LN_PV, LN_Z_END, LN_Z_START, P_IDX,
+                           P_LAM, P_T, P_TANK, P_VAP, RHO, SP_CODE, SP_DUR, SP_INI, SP_PEAK, SP_T0, SP_TAU, SP_VAL, SQRT_2_RHO, SU_C, SU_P, SU_RES, TAB_N, TAB_OFF, T_LEFT)
 from .jit import compiled
 
 characteristics = compiled(_scheme.characteristics)
@@ -40,6 +44,15 @@ stored_volume = compiled(_scheme.stored_volume)
 reach_loss = compiled(_scheme.reach_loss)
 liquid = compiled(_balance.liquid_pressure)
 _profile_law = compiled(_profiles.profile_value)
+_profile_rate_law = compiled(_profiles.profile_rate)
+node_pressure = compiled(_node.node_pressure)
+node_pressure_rate = compiled(_node.node_pressure_rate)
+orifice_k = compiled(_orifice.orifice_flow_k)
+orifice_k_dp = compiled(_orifice.orifice_flow_k_dp)
+_poly_area = compiled(_areas.polynomial_flow_area)
+_poly_slope = compiled(_areas.polynomial_flow_area_slope)
+_table_area = compiled(_areas.table_flow_area)
+_table_slope = compiled(_areas.table_flow_area_slope)
 
 
 @njit(cache=True, error_model="numpy")   # a call on floats, not inlined: one compiled copy (compile time)
@@ -141,10 +154,13 @@ def line_terms(pr, t, y, out, r):
     """Add the line's flows to dy/dt of a valve (``LineValveModel.derivatives``), in place in out[r].
 
     No calls and no array views: it is inlined into the derivatives of every stage."""
-    q_end = end_flow(pr, t, y)
+    if pr[LN_NODE] != 0.0:
+        q_end = node_terms(pr, t, y, out, r)
+    else:
+        q_end = end_flow(pr, t, y)
+        out[r, int(pr[P_IDX])] += q_end / pr[CAPACITANCE]
     t = min(t, pr[T_LEFT])
     z_start = pr[LN_Z_START]
-    out[r, int(pr[P_IDX])] += q_end / pr[CAPACITANCE]
     out[r, int(pr[LN_I_IN])] += q_end
     i_li = int(pr[LN_I_LI])
     q_start = (supply_pressure(pr, y) - _interp(pr, t, LN_CMM, LN_CM0, LN_CM1)) / z_start
@@ -153,6 +169,96 @@ def line_terms(pr, t, y, out, r):
         q_pump = supply_pump_flow(pr, t)
         out[r, i_li + 1] = (q_pump - q_start) / pr[SU_C]
         out[r, i_li + 2] = q_pump
+
+
+# ------------------------------------------------------------ the end node (valve_volume = 0; direct valves)
+@njit(cache=True, error_model="numpy")   # a call: the table's views stay out of the inlined stage code
+def _table_area_slope(pr, x, slope):
+    off = int(pr[TAB_OFF])
+    n = int(pr[TAB_N])
+    if slope:
+        return _table_slope(x, pr[off:off + n], pr[off + n:off + 2 * n])
+    return _table_area(x, pr[off:off + n], pr[off + n:off + 2 * n])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def seat_area(pr, x, slope):
+    """The poppet's flow area A_F(x) (``slope``: dA_F/dx): the polynomial inline, the table by a call."""
+    if pr[AREA_MODEL] == AREA_TABLE:
+        return _table_area_slope(pr, x, slope)
+    if slope:
+        return _poly_slope(x, pr[C2], pr[C1])
+    return _poly_area(x, pr[C2], pr[C1])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_k(pr, t, rate):
+    """K of the load orifice at t (``rate``: its dK/dt), 0 without one."""
+    if pr[LD_ON] == 0.0:
+        return 0.0
+    if rate:
+        a = _profile_rate_law(pr[LD_CODE], pr[LD_VAL], pr[LD_INI], pr[LD_T0], pr[LD_DUR], pr[LD_TAU], pr[LD_PEAK], t)
+    else:
+        a = _profile_law(pr[LD_CODE], pr[LD_VAL], pr[LD_INI], pr[LD_T0], pr[LD_DUR], pr[LD_TAU], pr[LD_PEAK], t)
+    return pr[LD_CD] * pr[SQRT_2_RHO] * a
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _c_plus_rate(pr, t):
+    """The slope of :func:`_interp`'s C⁺ at t (``LineValveModel._rate``)."""
+    dt = pr[LN_DT]
+    done = pr[LN_DONE]
+    n = min(max(math.floor(t / dt), 0.0), done)
+    if n == done:
+        return (pr[LN_CP1] - pr[LN_CP0]) / dt
+    return (pr[LN_CP0] - pr[LN_CPM]) / dt
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def node_terms(pr, t, y, out, r):
+    """``LineValveModel.derivatives`` at an end node: out[r] holds the direct valve's derivatives; its pressure
+    rate becomes the node's (or 0 while the node holds a vapour cavity, whose volume's rate it sets).
+    Returns Q_end, the flow the line delivers."""
+    t = min(t, pr[T_LEFT])
+    ip = int(pr[P_IDX])
+    ic = int(pr[LN_I_NC])
+    p_vap = pr[P_VAP]
+    disp = pr[DISP] != 0.0
+    q_out = out[r, 4] + out[r, 5]
+    if disp:
+        q_out += pr[AP] * out[r, 0]
+    q_line = (_interp(pr, t, LN_CPM, LN_CP0, LN_CP1) - p_vap) / pr[LN_Z_END]
+    if y[ic] > 0.0 or (y[ip] <= p_vap and q_out > q_line):
+        out[r, ip] = 0.0
+        out[r, ic] = q_out - q_line
+        return q_line
+    p = liquid(y[ip], p_vap)
+    x = y[0]
+    k_seat = pr[CD] * seat_area(pr, x, False) * pr[SQRT_2_RHO]
+    slope = orifice_k_dp(k_seat, p - pr[P_T], pr[P_LAM])
+    rate = orifice_k(pr[CD] * seat_area(pr, x, True) * pr[SQRT_2_RHO], p - pr[P_T], pr[P_LAM]) * out[r, 0]
+    if disp:
+        rate += pr[AP] * out[r, 1]
+    if pr[LD_ON] != 0.0:
+        slope += orifice_k_dp(_load_k(pr, t, False), p - pr[P_TANK], pr[P_LAM])
+        rate += orifice_k(_load_k(pr, t, True), p - pr[P_TANK], pr[P_LAM])
+    out[r, ip] = node_pressure_rate(_c_plus_rate(pr, t), pr[LN_Z_END], slope, rate)
+    out[r, ic] = 0.0
+    return q_out
+
+
+@njit(cache=True, error_model="numpy")
+def node_project(pr, t, y, v):
+    """``LineValveModel._project``: the node's pressure state onto p = C⁺ − Z·Q_out(p) at t, the poppet at
+    velocity v (0 unless moving); not while the node holds a vapour cavity."""
+    if pr[LN_NODE] == 0.0 or y[int(pr[LN_I_NC])] > 0.0:
+        return
+    ip = int(pr[P_IDX])
+    k_seat = pr[CD] * seat_area(pr, y[0], False) * pr[SQRT_2_RHO]
+    q0 = pr[AP] * v if pr[DISP] != 0.0 else 0.0
+    p = node_pressure(_interp(pr, t, LN_CPM, LN_CP0, LN_CP1), pr[LN_Z_END], k_seat, pr[P_T], _load_k(pr, t, False),
+                      pr[P_TANK], q0, pr[P_LAM], y[ip])
+    y[ip] = max(p, pr[P_VAP])
 
 
 @njit(cache=True, error_model="numpy")
@@ -235,9 +341,10 @@ def next_grid_time(pr, t, duration):
 
 
 @njit(cache=True, error_model="numpy")
-def at_breakpoint(pr, t, y, p, q_in, q_out, cav, c_plus, c_minus, hist):
+def at_breakpoint(pr, t, y, p, q_in, q_out, cav, c_plus, c_minus, hist, v):
     """``LineValveModel.at_breakpoint``: at a grid time not yet stepped, step the line, its ends at the
-    valve's and the supply's pressures, and extend the C± histories by one step.
+    valve's and the supply's pressures, and extend the C± histories by one step; at an end node (the
+    poppet at velocity v), project its pressure (at every breakpoint).
 
     ``c_plus`` and ``c_minus`` come in holding the characteristics of the line's present state: the
     last call (or :func:`start`) computed them from it after its step, and nothing changes the state
@@ -246,6 +353,7 @@ def at_breakpoint(pr, t, y, p, q_in, q_out, cav, c_plus, c_minus, hist):
     dt = pr[LN_DT]
     n = math.floor(t / dt + 0.5)
     if abs(t - n * dt) > 1e-9 * dt or n <= pr[LN_DONE]:
+        node_project(pr, t, y, v)    # a profile's breakpoint: a load's step moves the node
         return
     p_v = liquid(y[int(pr[P_IDX])], pr[P_VAP])
     p_s = supply_pressure(pr, y)
@@ -273,6 +381,7 @@ def at_breakpoint(pr, t, y, p, q_in, q_out, cav, c_plus, c_minus, hist):
         lowest = min(lowest, p[i])
     pr[LN_CAV_MAX] = max(pr[LN_CAV_MAX], total)
     pr[LN_P_MIN] = lowest
+    node_project(pr, t, y, v)
 
 
 @njit(cache=True, error_model="numpy")

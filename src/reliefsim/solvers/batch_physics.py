@@ -22,6 +22,7 @@ from . import batch_cache
 
 batch_cache.check()
 
+import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 from ..physics import areas as _areas  # noqa: E402
@@ -36,7 +37,8 @@ from .batch_layout import (AP, AREA_MODEL, AREA_TABLE, A_CH, A_OR, B0, BETA, CAP
                            PU_DUR, PU_INI, PU_PEAK, PU_T0, PU_TAU, PU_VAL, P_IDX, P_LAM, P_T, P_VAP, RHO, SHAPES,
                            SQRT_2_RHO, T_LEFT, VOL, VT_DIRECT, VT_PILOT, V_CH)
 from .batch_layout import COLUMNS as _COLUMNS  # noqa: E402
-from .batch_layout import LN_I_IN, LN_I_LI, LN_ON, SU_C, SU_RES, SU_VOL, VALVE_INFLOW_INDEX  # noqa: E402
+from .batch_layout import LN_I_IN, LN_I_LI, LN_I_NC, LN_NODE, LN_ON, MAX_STATE, SU_C, SU_RES, SU_VOL  # noqa: E402
+from .batch_layout import VALVE_INFLOW_INDEX  # noqa: E402
 from .batch_layout import OL_C, OL_I, OL_ON, OL_VOL, P_TANK  # noqa: E402
 from .batch_line import end_flow, line_terms, profile  # noqa: E402  (profile: batch_line's, one copy)
 from .batch_outlet import outlet_terms, set_back_pressure  # noqa: E402
@@ -92,6 +94,10 @@ def prepare_row(row, out):
         out[N_STATE] += 1.0 if row[SU_RES] != 0.0 else 3.0
         out[N_DYN] = out[N_STATE]
         out[SU_C] = row[SU_VOL] / row[BETA]
+        if row[LN_NODE] != 0.0:   # the end node's vapour cavity (LineValveModel's node_cavity_volume)
+            out[LN_I_NC] = out[N_STATE]
+            out[N_STATE] += 1.0
+            out[N_DYN] = out[N_STATE]
     if row[OL_ON] != 0.0:
         # an outlet line (batch_outlet): its two states last, the general path (P_T is then set from the state)
         out[OL_I] = out[N_STATE]
@@ -376,6 +382,10 @@ def derivs_call(pr, t, y, modes, out, r):
 @njit(cache=True, error_model="numpy")
 def pressure_rate(pr, t, y, modes):
     """dp/dt of the inlet [Pa/s], the function whose roots are the pressure extrema."""
+    if pr[LN_NODE] != 0.0:     # an end node: its pressure's rate is the node equation's (batch_line.node_terms)
+        k = np.empty((1, MAX_STATE))
+        derivs_call(pr, t, y, modes, k, 0)
+        return k[0, int(pr[P_IDX])]
     if pr[OL_ON] != 0.0:
         set_back_pressure(pr, y)
     rate = _valve_pressure_rate(pr, t, y, modes)

@@ -10,7 +10,7 @@ import math
 
 from numba import njit
 
-from .batch_layout import (AP, F0, K_SPRING, LN_I_IN, LN_I_LI, LN_ON, M, OL_I, OL_ON, OL_P0, P_0, P_IDX, P_T, PC_0,
+from .batch_layout import (AP, F0, K_SPRING, LN_I_IN, LN_I_LI, LN_I_NC, LN_NODE, LN_ON, M, OL_I, OL_ON, OL_P0, P_0, P_IDX, P_T, PC_0,
                            PL_AP, PL_F0, PL_K_SPRING, PL_M, PL_X_0, PL_XMAX, PU_INI, PU_PEAK, PU_VAL, SU_RES, VT_PILOT,
                            X_0, XMAX)
 from .batch_physics import FREE, SEAT, STOP, STUCK, cracking_pressure, has_friction, max_lift
@@ -45,6 +45,8 @@ def state_scales(pr, out):
         if pr[SU_RES] == 0.0:
             out[i + 1] = out[int(pr[P_IDX])]
             out[i + 2] = out[i]
+        if pr[LN_NODE] != 0.0:
+            out[int(pr[LN_I_NC])] = out[i]
     if pr[OL_ON] != 0.0:   # OutletLineModel.state_scales: the inlet pressure's, the valve's discharge volume's
         i = int(pr[OL_I])
         out[i] = out[int(pr[P_IDX])]

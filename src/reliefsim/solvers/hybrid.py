@@ -159,10 +159,13 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
     t_left = duration
     bi = 0
     on_break = getattr(model, "at_breakpoint", None)   # a model with its own discrete steps (a line's grid)
+    on_event = getattr(model, "after_event", None)     # a model whose state follows an impact (a line's end node)
     while t < duration:
         while breaks[bi] <= t:
             if on_break is not None:
                 on_break(breaks[bi], y, tuple(modes))
+                if y[pidx] > sol.peak_pressure:        # the step may have moved the pressure (a node's projection)
+                    sol.peak_pressure, sol.peak_time = float(y[pidx]), t
             bi += 1
         t_bound = breaks[bi]
         mm = tuple(modes)
@@ -272,6 +275,10 @@ def integrate(model, opts: SolverOptions) -> RawSolution:
         # ---- apply the event at t_end
         t, y = t_end, np.array(y_end)
         law.apply(specs[hit[1]], t, y, modes, mm)
+        if on_event is not None:
+            on_event(t, y, tuple(modes))
+            if y[pidx] > sol.peak_pressure:
+                sol.peak_pressure, sol.peak_time = float(y[pidx]), t
         if law.impacts > opts.max_impacts:
             record(t, y, modes, True)
             return _fail(sol, model, f"more than {opts.max_impacts} impacts (simulation.max_impacts): "
