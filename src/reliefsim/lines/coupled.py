@@ -155,18 +155,9 @@ class LineValveModel:
 
     def _project(self, t: float, y, modes) -> None:
         """Put the node's pressure state on p = C⁺ − Z·Q_out(p) (unless it holds a vapour cavity)."""
-        ip, p_vap = self.pressure_index, self.circuit.vapour_pressure
         if not self.node or y[self._i_cavity] > 0.0:
             return
-        from ..valves.base import MOVING
-
-        val = self.valve
-        k_seat, p1, k_load, p2 = self._node_orifices(t, float(y[0]))
-        v = float(y[1]) if modes[0] in MOVING else 0.0
-        q0 = val.pressure_area * v if val.displacement_flow else 0.0
-        p = node_pressure(self._interp(self._c_plus, t), self._z_end, k_seat, p1, k_load, p2, q0,
-                          val.laminar_pressure, float(y[ip]))
-        y[ip] = max(p, p_vap)
+        y[self.pressure_index] = self.node_state(t, y, modes)[self.pressure_index]
 
     def after_event(self, t: float, y, modes) -> None:
         """After an impact: the poppet's velocity jumped, and with it the node's pressure."""
@@ -216,11 +207,36 @@ class LineValveModel:
         return tuple(self.circuit.breakpoints()) + tuple(float(t) for t in grid)
 
     def net_force(self, k: int, t: float, y) -> float:
+        # at an end node, the state's pressure (as the batch engine's contact functions take it): on the seat,
+        # where lift-off is decided, the node's pressure is C⁺, linear in time, which the integrator follows exactly
         return self.valve_model.net_force(k, t, y)
+
+    def node_state(self, t: float, y, modes) -> np.ndarray:
+        """The state the valve sees at an end node: y with its pressure the root p* of the node's equation
+        at t (p_v where the node holds or would open a vapour cavity); y[P] is the root's guess. The
+        dynamics take p* itself, so the state's drift from the equation between projections (the
+        integrator's error in a state no force pulls back) does not reach the poppet."""
+        from ..valves.base import MOVING
+
+        yq = np.array(y, dtype=float)
+        ip, p_vap = self.pressure_index, self.circuit.vapour_pressure
+        if y[self._i_cavity] > 0.0:
+            yq[ip] = p_vap
+            return yq
+        val = self.valve
+        k_seat, p1, k_load, p2 = self._node_orifices(t, float(y[0]))
+        v = float(y[1]) if modes[0] in MOVING else 0.0
+        q0 = val.pressure_area * v if val.displacement_flow else 0.0
+        p = node_pressure(self._interp(self._c_plus, t), self._z_end, k_seat, p1, k_load, p2, q0,
+                          val.laminar_pressure, float(y[ip]))
+        yq[ip] = max(p, p_vap)
+        return yq
 
     def derivatives(self, t: float, y, modes) -> np.ndarray:
         nv = self._n_valve
         d = np.empty(len(y))
+        if self.node:
+            y = self.node_state(t, y, modes)
         d[:nv] = self.valve_model.derivatives(t, y[:nv], modes)
         if self.node:
             # the node takes what arrives, its pressure moving with C⁺ and the valve's flow; or, where it would
@@ -255,6 +271,7 @@ class LineValveModel:
         if abs(t - n * self.dt) > 1e-9 * self.dt or n <= self._n_done:
             self._project(t, y, modes)    # a profile's breakpoint: a load's step moves the node
             return
+        self._project(t, y, modes)        # the line's end at the node's pressure (C⁺(t_n) is known already)
         p_v, p_s = self._valve_pressure(y), self._supply(y)
 
         def downstream(c_plus, z, tt):
@@ -274,11 +291,10 @@ class LineValveModel:
         ls = self.line_state
         self._cavity_max = max(self._cavity_max, float(np.sum(ls.cavity)))
         self._pressure_min = min(self._pressure_min, float(np.min(ls.pressure)))
-        self._project(t, y, modes)
 
     def outputs(self, t: float, y, modes) -> dict[str, float]:
         nv = self._n_valve
-        out = self.valve_model.outputs(t, y[:nv], modes)
+        out = self.valve_model.outputs(t, (self.node_state(t, y, modes) if self.node else y)[:nv], modes)
         out["line_flow"] = self.derivatives(t, y, modes)[self._i_in]   # what the line delivers to the valve
         out["pump_flow"] = self.circuit.pump(t) if self.supply_pressure is None else 0.0
         if self.supply_pressure is None:

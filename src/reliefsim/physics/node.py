@@ -107,9 +107,21 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
     4600000.0
     """
     z = impedance
-    # G(c_plus − z·q0 ± bound) brackets the root: the orifice flows are bounded by their values there
     base = c_plus - z * q0
     scale = abs(base) + abs(p1) + abs(p2) + 1.0
+    tol = 1e-13 * scale
+    # from a guess near the root (the integrator's state), Newton's method alone: a few steps
+    p = guess
+    for _ in range(6):
+        g = _node_residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)
+        slope = 1.0 + z * (orifice_flow_k_dp(k1, p - p1, laminar_pressure) + orifice_flow_k_dp(k2, p - p2, laminar_pressure))
+        if math.isinf(slope):
+            break
+        step = g / slope
+        p -= step
+        if abs(step) <= tol:
+            return p
+    # else within a bracket: G(c_plus − z·q0 ± bound) brackets the root, the orifice flows bounded by their values there
     lo = min(base, p1, p2) - scale
     hi = max(base, p1, p2) + scale
     while _node_residual(hi, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure) < 0.0:
@@ -117,7 +129,6 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
     while _node_residual(lo, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure) > 0.0:
         lo -= 2.0 * (hi - lo)
     p = guess if lo < guess < hi else 0.5 * (lo + hi)
-    tol = 1e-13 * scale
     for _ in range(200):
         g = _node_residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)
         if g == 0.0:

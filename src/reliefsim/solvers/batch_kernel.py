@@ -35,11 +35,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .batch_layout import (A_CH, B0, FAST, LN_ON, N_BODY_FIELDS, O_AP, O_C1, O_C2, O_CD, O_CV, O_DAMP, O_F0,
+from .batch_layout import (A_CH, B0, FAST, LN_NODE, LN_ON, N_BODY_FIELDS, O_AP, O_C1, O_C2, O_CD, O_CV, O_DAMP, O_F0,
                            O_F_STATIC, O_FF, O_JET, O_K_SPRING, O_XMAX, P_T, P_VAP)
 from .batch_layout import B1 as B_PILOT   # (B1 is also a Dormand–Prince weight below)
-from .batch_line import line_terms
-from .batch_physics import (N_DYN, _derivs_other, derivs_call, derivs_direct, derivs_pilot, liquid,
+from .batch_line import line_terms, node_state
+from .batch_physics import (N_DYN, _derivs_other, derivs_call, derivs_direct, derivs_pilot, is_moving, liquid,
                             net_force, polynomial_area, polynomial_flow_area, pressure_rate, stage_force,
                             static_friction, FAST_PILOT)
 
@@ -177,10 +177,17 @@ def _dp_step_fast_line(pr, t, y, h, modes, k, yt, yn, n, nd):
     """:func:`_dp_step_fast` of the direct valve at the end of an inlet line: the line's terms inlined too
     (:func:`~.batch_line.line_terms`). A step function of its own, so that the paths without a line carry
     no branch for it (an inlined branch costs reference counting at every stage)."""
+    node = pr[LN_NODE] != 0.0
+    moving = is_moving(modes[0])
     for s in range(1, 7):
         ts = _stage_state(s, t, y, h, k, yn, n, nd)
-        derivs_direct(pr, ts, yn, modes, k, s, polynomial_area(pr, B0, yn[0]))
-        line_terms(pr, ts, yn, k, s)
+        if node:   # at an end node, the valve at the node's pressure p* (LineValveModel.derivatives)
+            node_state(pr, ts, yn, yt, n, yn[1] if moving else 0.0)
+        else:
+            for i in range(n):
+                yt[i] = yn[i]
+        derivs_direct(pr, ts, yt, modes, k, s, polynomial_area(pr, B0, yt[0]))
+        line_terms(pr, ts, yt, k, s)
 
 
 @njit(cache=True, error_model="numpy")

@@ -247,18 +247,36 @@ def node_terms(pr, t, y, out, r):
     return q_out
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def node_root(pr, t, y, v):
+    """The node's pressure p* at t (``LineValveModel.node_state``): the root of p = C⁺ − Z·Q_out(p), the poppet at
+    velocity v (0 unless moving), from the state's pressure; p_v where the node holds or would open a cavity."""
+    ip = int(pr[P_IDX])
+    if y[int(pr[LN_I_NC])] > 0.0:
+        return pr[P_VAP]
+    k_seat = pr[CD] * seat_area(pr, y[0], False) * pr[SQRT_2_RHO]
+    q0 = pr[AP] * v if pr[DISP] != 0.0 else 0.0
+    p = node_pressure(_interp(pr, t, LN_CPM, LN_CP0, LN_CP1), pr[LN_Z_END], k_seat, pr[P_T], _load_k(pr, t, False),
+                      pr[P_TANK], q0, pr[P_LAM], y[ip])
+    return max(p, pr[P_VAP])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def node_state(pr, t, y, yp, n, v):
+    """``LineValveModel.node_state``: into ``yp``, the state the valve sees at an end node, y with its pressure
+    the node's p* at t (the stage's time, clipped to the segment's left limit)."""
+    for i in range(n):
+        yp[i] = y[i]
+    yp[int(pr[P_IDX])] = node_root(pr, min(t, pr[T_LEFT]), y, v)
+
+
 @njit(cache=True, error_model="numpy")
 def node_project(pr, t, y, v):
     """``LineValveModel._project``: the node's pressure state onto p = C⁺ − Z·Q_out(p) at t, the poppet at
     velocity v (0 unless moving); not while the node holds a vapour cavity."""
     if pr[LN_NODE] == 0.0 or y[int(pr[LN_I_NC])] > 0.0:
         return
-    ip = int(pr[P_IDX])
-    k_seat = pr[CD] * seat_area(pr, y[0], False) * pr[SQRT_2_RHO]
-    q0 = pr[AP] * v if pr[DISP] != 0.0 else 0.0
-    p = node_pressure(_interp(pr, t, LN_CPM, LN_CP0, LN_CP1), pr[LN_Z_END], k_seat, pr[P_T], _load_k(pr, t, False),
-                      pr[P_TANK], q0, pr[P_LAM], y[ip])
-    y[ip] = max(p, pr[P_VAP])
+    y[int(pr[P_IDX])] = node_root(pr, t, y, v)
 
 
 @njit(cache=True, error_model="numpy")
@@ -355,6 +373,7 @@ def at_breakpoint(pr, t, y, p, q_in, q_out, cav, c_plus, c_minus, hist, v):
     if abs(t - n * dt) > 1e-9 * dt or n <= pr[LN_DONE]:
         node_project(pr, t, y, v)    # a profile's breakpoint: a load's step moves the node
         return
+    node_project(pr, t, y, v)        # the line's end at the node's pressure (C⁺(t_n) is known already)
     p_v = liquid(y[int(pr[P_IDX])], pr[P_VAP])
     p_s = supply_pressure(pr, y)
     v_in = y[int(pr[LN_I_LI])]
@@ -381,7 +400,6 @@ def at_breakpoint(pr, t, y, p, q_in, q_out, cav, c_plus, c_minus, hist, v):
         lowest = min(lowest, p[i])
     pr[LN_CAV_MAX] = max(pr[LN_CAV_MAX], total)
     pr[LN_P_MIN] = lowest
-    node_project(pr, t, y, v)
 
 
 @njit(cache=True, error_model="numpy")

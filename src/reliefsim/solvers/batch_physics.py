@@ -40,7 +40,7 @@ from .batch_layout import COLUMNS as _COLUMNS  # noqa: E402
 from .batch_layout import LN_I_IN, LN_I_LI, LN_I_NC, LN_NODE, LN_ON, MAX_STATE, SU_C, SU_RES, SU_VOL  # noqa: E402
 from .batch_layout import VALVE_INFLOW_INDEX  # noqa: E402
 from .batch_layout import OL_C, OL_I, OL_ON, OL_VOL, P_TANK  # noqa: E402
-from .batch_line import end_flow, line_terms, profile  # noqa: E402  (profile: batch_line's, one copy)
+from .batch_line import end_flow, line_terms, node_state, profile  # noqa: E402  (profile: batch_line's, one copy)
 from .batch_outlet import outlet_terms, set_back_pressure  # noqa: E402
 from .jit import compiled  # noqa: E402
 
@@ -348,7 +348,20 @@ def derivs_direct(pr, t, y, modes, out, r, area):
 
 
 @njit(cache=True, error_model="numpy")
+def _derivs_node(pr, t, y, modes, out, r):
+    """dy/dt of a direct valve at a line's end node: at the node's pressure p* (``LineValveModel.derivatives``)."""
+    n = int(pr[N_STATE])
+    yp = np.empty(n)
+    node_state(pr, t, y, yp, n, y[1] if is_moving(modes[0]) else 0.0)
+    derivs_direct(pr, t, yp, modes, out, r, area_of(pr, B0, yp[0]))
+    line_terms(pr, t, yp, out, r)
+
+
+@njit(cache=True, error_model="numpy")
 def _derivs_other(pr, t, y, modes, out, r):
+    if pr[LN_NODE] != 0.0:
+        _derivs_node(pr, t, y, modes, out, r)
+        return
     outlet = pr[OL_ON] != 0.0
     if outlet:
         set_back_pressure(pr, y)
@@ -365,7 +378,7 @@ def _derivs_other(pr, t, y, modes, out, r):
 @njit(cache=True, error_model="numpy", inline="always")
 def derivs(pr, t, y, modes, out, r):
     """dy/dt of any row (the direct valve with a polynomial area inlined; not for the hot loop: it holds a call)."""
-    if pr[FAST] == 1.0:
+    if pr[FAST] == 1.0 and pr[LN_NODE] == 0.0:
         derivs_direct(pr, t, y, modes, out, r, polynomial_area(pr, B0, y[0]))
         if pr[LN_ON] != 0.0:
             line_terms(pr, t, y, out, r)
