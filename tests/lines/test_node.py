@@ -102,3 +102,20 @@ def test_what_the_node_does_not_take_is_refused_in_one_line(scenario, sets, need
     err = capsys.readouterr().err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert "circuit.inlet_line.valve_volume" in err and needs in err and "> 0" in err
+
+
+@pytest.mark.parametrize("engine", ["reference", "batch"])
+def test_the_node_is_as_accurate_at_the_sweeps_tolerance(engine):
+    """Design 500 of the line sweep (1.251 m, 18.4 GPM) on the node: the first seat impact at rtol 1e-6 within
+    1e-9 s of rtol 1e-10, the pressure then within 1e-5. The dynamics take the node's root p*; when they took the
+    state's pressure, which nothing pulls back onto the node's equation between two grid times, rtol 1e-6 put
+    that impact 8 ns (reference) and 78 ns (batch) early."""
+    if engine == "batch":
+        pytest.importorskip("numba")
+    base = {"circuit.inlet_line.length": "1.2513602199964224 m", "circuit.pump.flow": "0.0011604436834949823 m^3/s",
+            "simulation.duration": "11 ms", "circuit.inlet_line.valve_volume": "0 in^3"}
+    runs = [simulate(load_scenario(PIPE).with_overrides({**base, "simulation.rtol": tol}), engine=engine)
+            for tol in (1e-6, 1e-10)]
+    loose, tight = (next(e for e in r.events if e.kind == "seat impact") for r in runs)
+    assert abs(loose.time - tight.time) < 1e-9
+    assert runs[0].summary["final_pressure_pa"] == pytest.approx(runs[1].summary["final_pressure_pa"], rel=1e-5)

@@ -77,7 +77,11 @@ def test_the_batch_engine_runs_a_line_as_the_reference_does(name, path, over):
         assert b[key] == r[key], key                  # the line's figures in both summaries
     assert [(e.kind, e.body, e.contact) for e in got.events] == [(e.kind, e.body, e.contact) for e in ref.events]
     assert max((abs(e.time - f.time) for e, f in zip(got.events, ref.events)), default=0.0) < EVENT_ATOL
-    assert r["mass_balance_error"] < 1e-9 and b["mass_balance_error"] < 1e-9      # round-off in both
+    # round-off in both. An end node stores nothing but its vapour cavity, so the balance's scale falls to its floor,
+    # 1e-6 of the volume that passed (physics.balance.balance_error): the round-off of the volume integrals there
+    # (3e-22 m³ of 3.7e-6 m³ in the hose's first 12 ms) reads as 1e-10 to 1e-9
+    limit = 1e-8 if sc.circuit.inlet_line.valve_volume == 0.0 else 1e-9
+    assert r["mass_balance_error"] < limit and b["mass_balance_error"] < limit
 
 
 def test_the_batch_engine_is_the_automatic_choice_for_a_line_and_much_faster():

@@ -110,17 +110,26 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
     base = c_plus - z * q0
     scale = abs(base) + abs(p1) + abs(p2) + 1.0
     tol = 1e-13 * scale
-    # from a guess near the root (the integrator's state), Newton's method alone: a few steps
+    # from a guess near the root (the integrator's state), Newton's method alone: a few steps. It converges
+    # quadratically, so a step below 1e-3 of the one before and 1e-7 of the scale leaves an error below
+    # 1e-6 of itself, under tol
     p = guess
+    previous = math.inf
     for _ in range(6):
-        g = _node_residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)
-        slope = 1.0 + z * (orifice_flow_k_dp(k1, p - p1, laminar_pressure) + orifice_flow_k_dp(k2, p - p2, laminar_pressure))
+        q, dq = _flow_and_slope(k1, p - p1, laminar_pressure)
+        if k2 != 0.0:
+            q2, dq2 = _flow_and_slope(k2, p - p2, laminar_pressure)
+            q += q2
+            dq += dq2
+        slope = 1.0 + z * dq
         if math.isinf(slope):
             break
-        step = g / slope
+        step = (p - c_plus + z * (q + q0)) / slope
         p -= step
-        if abs(step) <= tol:
+        size = abs(step)
+        if size <= tol or (size <= 1e-3 * previous and size <= 1e-7 * scale):
             return p
+        previous = size
     # else within a bracket: G(c_plus − z·q0 ± bound) brackets the root, the orifice flows bounded by their values there
     lo = min(base, p1, p2) - scale
     hi = max(base, p1, p2) + scale
@@ -151,3 +160,15 @@ def _node_residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure):
     return p - c_plus + z * (orifice_flow_k(k1, p - p1, laminar_pressure)
                              + orifice_flow_k(k2, p - p2, laminar_pressure) + q0)
 
+
+def _flow_and_slope(k, dp, laminar_pressure):
+    """:func:`~reliefsim.physics.orifice.orifice_flow_k` and its slope in Δp, from one square root."""
+    if k == 0.0:
+        return 0.0, 0.0
+    a = abs(dp)
+    if laminar_pressure > 0.0 and a < laminar_pressure:
+        return orifice_flow_k(k, dp, laminar_pressure), orifice_flow_k_dp(k, dp, laminar_pressure)
+    if a == 0.0:
+        return 0.0, math.inf
+    r = math.sqrt(a)
+    return (k * r if dp > 0.0 else -k * r), 0.5 * k / r

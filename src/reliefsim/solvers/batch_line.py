@@ -234,9 +234,17 @@ def node_terms(pr, t, y, out, r):
         return q_line
     p = liquid(y[ip], p_vap)
     x = y[0]
-    k_seat = pr[CD] * seat_area(pr, x, False) * pr[SQRT_2_RHO]
-    slope = orifice_k_dp(k_seat, p - pr[P_T], pr[P_LAM])
-    rate = orifice_k(pr[CD] * seat_area(pr, x, True) * pr[SQRT_2_RHO], p - pr[P_T], pr[P_LAM]) * out[r, 0]
+    dp = p - pr[P_T]
+    area = seat_area(pr, x, False)
+    q_seat = out[r, 4]    # derivs_direct's, at this pressure
+    if area > 0.0 and dp != 0.0 and abs(dp) >= pr[P_LAM]:
+        # on the square root: ∂Q/∂Δp = Q/(2Δp) and ∂Q/∂x = Q·A_F'/A_F, without another root
+        slope = 0.5 * q_seat / dp
+        rate = q_seat * seat_area(pr, x, True) / area * out[r, 0]
+    else:
+        k_seat = pr[CD] * area * pr[SQRT_2_RHO]
+        slope = orifice_k_dp(k_seat, dp, pr[P_LAM])
+        rate = orifice_k(pr[CD] * seat_area(pr, x, True) * pr[SQRT_2_RHO], dp, pr[P_LAM]) * out[r, 0]
     if disp:
         rate += pr[AP] * out[r, 1]
     if pr[LD_ON] != 0.0:
