@@ -224,7 +224,8 @@ def run_one(row, st, log, ser):
         gold_p = k[0, ip]
         # a fresh starting step at every breakpoint, a line's grid times too, as the reference: going on with the
         # step the controller wished there (10 % fewer right-hand sides) misjudged the valve cavity's fast answer
-        # to C⁺'s kink (a chatter peak 1.3e-2 off at rtol 1e-6, tests/solvers/test_batch_lines.py)
+        # to C⁺'s kink (a chatter peak 1.3e-2 off at rtol 1e-6, tests/solvers/test_batch_lines.py). An end node
+        # has no such answer: across its grid times the wished step goes on (``carry``, set below)
         if carry > 0.0:
             h_abs = carry
         else:
