@@ -88,7 +88,8 @@ def test_the_batch_engine_is_the_automatic_choice_for_a_line_and_much_faster():
     import time
 
     sc = reliefsim.load_scenario(PIPE, {"simulation.duration": "10 ms"})
-    simulate(sc, engine="batch")                         # compiled (or loaded from the cache) outside the timing
+    simulate(sc, engine="batch")                         # compiled (or loaded from the cache) outside the timing,
+    simulate_many([sc])                                  # the batch kernel of simulate_many too
     t0 = time.process_time()
     (d,) = simulate_many([sc])
     batch = time.process_time() - t0

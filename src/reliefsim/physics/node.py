@@ -8,10 +8,11 @@ its pressure p solves the algebraic equation ([W93]_ eq. 3.29 for an orifice at 
 
 with f the orifice law of :func:`reliefsim.physics.orifice.orifice_flow_k` (its laminar blend
 included) and Q₀ a flow that does not depend on p (the poppet's displacement A_p·ẋ). G is
-increasing in p, so the root is unique. Its rate along the motion (the implicit derivative
-dG/dt = 0) is what an integrator carries as the node's pressure state: the equation, reduced to
-an ordinary differential equation, holds up to the integrator's error, and the engines project
-the state back onto it where the line steps and at impacts (:func:`node_pressure`).
+increasing in p, so the root is unique (:func:`node_pressure`). The engines take the root at every
+evaluation of the valve's equations; they also carry the node's pressure as a state whose rate is
+the implicit derivative dG/dt = 0 along the motion (:func:`node_pressure_rate`), for the outputs and
+as the root's guess, and project that state back onto the equation where the line steps and at
+impacts.
 
 References
 ----------
@@ -71,8 +72,9 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
 
     The root of :math:`p + Z\,[K_1 f(p - p_1) + K_2 f(p - p_2) + Q_0] = C^+`, f the orifice law
     (:func:`~reliefsim.physics.orifice.orifice_flow_k`, laminar blend ``laminar_pressure``). The
-    left side increases with p; Newton's method from ``guess``, kept inside a bracket that
-    shrinks with every step (bisection where Newton leaves it), to 1e-13 of the pressure scale.
+    left side increases with p; Newton's method from ``guess``, and where that does not converge in
+    six steps, Newton inside a bracket that shrinks with every step (bisection where Newton leaves
+    it), to 1e-13 of the pressure scale.
 
     Parameters
     ----------
@@ -116,15 +118,10 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
     p = guess
     previous = math.inf
     for _ in range(6):
-        q, dq = _flow_and_slope(k1, p - p1, laminar_pressure)
-        if k2 != 0.0:
-            q2, dq2 = _flow_and_slope(k2, p - p2, laminar_pressure)
-            q += q2
-            dq += dq2
-        slope = 1.0 + z * dq
+        g, slope = _residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)
         if math.isinf(slope):
             break
-        step = (p - c_plus + z * (q + q0)) / slope
+        step = g / slope
         p -= step
         size = abs(step)
         if size <= tol or (size <= 1e-3 * previous and size <= 1e-7 * scale):
@@ -133,20 +130,19 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
     # else within a bracket: G(c_plus − z·q0 ± bound) brackets the root, the orifice flows bounded by their values there
     lo = min(base, p1, p2) - scale
     hi = max(base, p1, p2) + scale
-    while _node_residual(hi, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure) < 0.0:
+    while _residual(hi, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)[0] < 0.0:
         hi += 2.0 * (hi - lo)
-    while _node_residual(lo, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure) > 0.0:
+    while _residual(lo, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)[0] > 0.0:
         lo -= 2.0 * (hi - lo)
     p = guess if lo < guess < hi else 0.5 * (lo + hi)
     for _ in range(200):
-        g = _node_residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)
+        g, slope = _residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure)
         if g == 0.0:
             return p
         if g > 0.0:
             hi = p
         else:
             lo = p
-        slope = 1.0 + z * (orifice_flow_k_dp(k1, p - p1, laminar_pressure) + orifice_flow_k_dp(k2, p - p2, laminar_pressure))
         p_new = p - g / slope
         if not (lo < p_new < hi) or math.isinf(slope):
             p_new = 0.5 * (lo + hi)
@@ -156,9 +152,14 @@ def node_pressure(c_plus: float, impedance: float, k1: float, p1: float, k2: flo
     return p
 
 
-def _node_residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure):
-    return p - c_plus + z * (orifice_flow_k(k1, p - p1, laminar_pressure)
-                             + orifice_flow_k(k2, p - p2, laminar_pressure) + q0)
+def _residual(p, c_plus, z, k1, p1, k2, p2, q0, laminar_pressure):
+    """G(p) of :func:`node_pressure` and its slope dG/dp (``inf`` at an orifice's Δp = 0 without a blend)."""
+    q, dq = _flow_and_slope(k1, p - p1, laminar_pressure)
+    if k2 != 0.0:
+        q2, dq2 = _flow_and_slope(k2, p - p2, laminar_pressure)
+        q += q2
+        dq += dq2
+    return p - c_plus + z * (q + q0), 1.0 + z * dq
 
 
 def _flow_and_slope(k, dp, laminar_pressure):
